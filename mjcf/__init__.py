@@ -1,0 +1,1 @@
+"""MJCF files of the gripper, installed as ``sinkenv.mjcf`` (see README.md here)."""

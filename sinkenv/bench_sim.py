@@ -1,0 +1,245 @@
+"""The gripper under a bench load schedule, on a ground model; sinkage read-out.
+
+The ground is pluggable: ``RigidFloor`` uses MuJoCo's own contacts with the floor plane of
+``scene_bench.xml``; the DEM and other sinkage backends (later) write their reactions into
+``mjData.xfrc_applied`` before every MuJoCo step through the same :class:`Ground` interface.
+
+Sinkage is the palm's displacement along the load axis (world z, the ``wrist_slide``
+coordinate) from its position at the 5 N preload, positive downward (bench protocol).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import mujoco
+import numpy as np
+
+from sinkenv.load_law import FastEntry, LoadLaw, SlowEntry, step
+from sinkenv.model import GripperIndex, ModelError, bench_model
+
+
+class SimulationError(RuntimeError):
+    """A numerical blow-up (NaN, runaway velocity) detected during a simulation."""
+
+
+class Ground(Protocol):
+    """What a sinkage backend provides to the gripper simulation."""
+
+    name: str
+
+    def attach(self, model: mujoco.MjModel, data: mujoco.MjData, index: GripperIndex) -> None:
+        """Called once before the run (e.g. to disable MuJoCo's floor and build a bed)."""
+
+    def before_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Called before every ``mj_step``; may overwrite ``data.xfrc_applied`` rows."""
+
+
+class RigidFloor:
+    """MuJoCo's native contact with the rigid floor plane; nothing to do per step."""
+
+    name = "rigid"
+
+    def attach(self, model, data, index) -> None:  # noqa: D102
+        pass
+
+    def before_step(self, model, data) -> None:  # noqa: D102
+        pass
+
+
+@dataclass
+class LoadCurve:
+    """Load-sinkage curve: push beyond the gripper's weight (N) against sinkage (m)."""
+
+    time_s: list[float] = field(default_factory=list)
+    load_N: list[float] = field(default_factory=list)
+    sinkage_m: list[float] = field(default_factory=list)
+
+    def add(self, t: float, load: float, sinkage: float) -> None:
+        self.time_s.append(float(t))
+        self.load_N.append(float(load))
+        self.sinkage_m.append(float(sinkage))
+
+
+@dataclass
+class BenchResult:
+    """Outcome of one bench case (SI units)."""
+
+    slope_deg: float
+    entry: str
+    gravity: float
+    backend: str
+    peak_load_N: float
+    sinkage_m: float
+    curve: LoadCurve
+    palm_speed_end: float
+    max_limit_violation_rad: float
+    max_limit_violation_m: float
+    wall_s: float
+    sim_time_s: float
+
+    def as_dict(self) -> dict:
+        """JSON-ready summary (sinkage in mm, where a person reads it)."""
+        return {
+            "slope_deg": self.slope_deg, "entry": self.entry, "gravity": self.gravity,
+            "backend": self.backend, "peak_load_N": self.peak_load_N,
+            "sinkage_mm": 1e3 * self.sinkage_m,
+            "curve": {"load_N": self.curve.load_N,
+                      "sinkage_mm": [1e3 * s for s in self.curve.sinkage_m]},
+            "palm_speed_end_mm_s": 1e3 * self.palm_speed_end,
+            "wall_s": self.wall_s, "sim_time_s": self.sim_time_s,
+        }
+
+
+class GripperBench:
+    """One gripper over one ground, driven by the study's load law along world z."""
+
+    #: palm speed check for "at rest", m/s; limits are checked every ``check_every`` steps
+    check_every = 20
+    max_speed = 50.0
+
+    def __init__(self, slope_deg: float = 0.0, gravity: str | float = "earth",
+                 ground: Ground | None = None, timestep: float | None = None,
+                 clearance: float = 0.002):
+        self.model = bench_model(slope_deg, gravity, timestep)
+        self.data = mujoco.MjData(self.model)
+        self.index = GripperIndex.of(self.model)
+        self.slope_deg = float(slope_deg)
+        self.gravity = float(-self.model.opt.gravity[2])
+        self.ground = ground if ground is not None else RigidFloor()
+        self.gripper_mass = self.index.gripper_mass(self.model)
+        self._place(clearance)
+        self.ground.attach(self.model, self.data, self.index)
+        self._viol_rad = 0.0
+        self._viol_m = 0.0
+
+    # -- set-up ---------------------------------------------------------------------------
+    def _place(self, clearance: float) -> None:
+        """Lower the relaxed gripper until its lowest collision geom is ``clearance`` above the floor."""
+        m, d = self.model, self.data
+        mujoco.mj_forward(m, d)
+        floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        fromto = np.zeros(6)
+        gap = min(mujoco.mj_geomDistance(m, d, int(g), floor, 1.0, fromto)
+                  for g in self.index.collision_geoms)
+        d.qpos[self.index.slide_qpos] -= gap - clearance
+        mujoco.mj_forward(m, d)
+
+    def law(self, **kw) -> LoadLaw:
+        """The study's load law for this gripper and gravity (keywords override)."""
+        kw.setdefault("gravity", self.gravity)
+        return LoadLaw(gripper_mass=self.gripper_mass, **kw)
+
+    # -- read-outs ------------------------------------------------------------------------
+    @property
+    def palm_z(self) -> float:
+        return float(self.data.qpos[self.index.slide_qpos])
+
+    @property
+    def palm_speed(self) -> float:
+        return abs(float(self.data.qvel[self.index.slide_dof]))
+
+    def limit_violation(self) -> tuple[float, float]:
+        """Largest excursion beyond a finger joint's range: (hinges in rad, slides in m)."""
+        m, d = self.model, self.data
+        out = []
+        for ids in (self.index.hinge_joints, self.index.slider_joints):
+            q = d.qpos[m.jnt_qposadr[ids]]
+            lo, hi = m.jnt_range[ids, 0], m.jnt_range[ids, 1]
+            out.append(float(np.max(np.maximum(lo - q, q - hi).clip(min=0.0))))
+        return out[0], out[1]
+
+    # -- stepping -------------------------------------------------------------------------
+    def _step(self, s: float) -> None:
+        self.data.ctrl[self.index.load_actuator] = s
+        self.ground.before_step(self.model, self.data)
+        mujoco.mj_step(self.model, self.data)
+
+    def _check(self) -> None:
+        d = self.data
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            raise SimulationError(f"NaN/inf in the gripper state at t = {d.time:.4f} s "
+                                  f"(slope {self.slope_deg} deg, timestep {self.model.opt.timestep} s)")
+        vmax = float(np.max(np.abs(d.qvel)))
+        if vmax > self.max_speed:
+            dof = int(np.argmax(np.abs(d.qvel)))
+            raise SimulationError(f"runaway joint velocity {vmax:.3g} at dof {dof} "
+                                  f"({mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT, int(self.model.dof_jntid[dof]))}) "
+                                  f"at t = {d.time:.4f} s")
+        vr, vm = self.limit_violation()
+        self._viol_rad = max(self._viol_rad, vr)
+        self._viol_m = max(self._viol_m, vm)
+
+    def advance(self, s_of_t, until: float) -> None:
+        """Step with load ``s_of_t(t)`` (signed, N) until simulated time ``until``."""
+        k = 0
+        while self.data.time < until - 0.5 * self.model.opt.timestep:
+            self._step(float(s_of_t(self.data.time)))
+            k += 1
+            if k % self.check_every == 0:
+                self._check()
+        self._check()
+
+    def hold_until_settled(self, s: float, min_hold: float, max_hold: float, quiet: float,
+                           settle_speed: float) -> float:
+        """Hold load ``s`` until the palm speed stays below ``settle_speed`` for ``quiet`` s."""
+        t0 = self.data.time
+        dt = self.model.opt.timestep
+        calm = 0.0
+        k = 0
+        while True:
+            self._step(s)
+            k += 1
+            calm = calm + dt if self.palm_speed < settle_speed else 0.0
+            held = self.data.time - t0
+            if k % self.check_every == 0:
+                self._check()
+            if (held >= min_hold and calm >= quiet) or held >= max_hold:
+                break
+        self._check()
+        return self.data.time - t0
+
+    # -- protocols ------------------------------------------------------------------------
+    def run_fast(self, entry: FastEntry, record_dt: float = 0.01) -> BenchResult:
+        """Continuous rise to the peak at ``entry.rate``; zero sinkage at the preload (t3)."""
+        law = entry.law
+        wall = time.perf_counter()
+        self.advance(law.s, law.t3)
+        z0 = self.palm_z
+        curve = LoadCurve()
+        t = law.t3
+        while t < entry.end_time - 1e-12:
+            t = min(t + record_dt, entry.end_time)
+            self.advance(law.s, t)
+            curve.add(self.data.time, law.push(self.data.time), z0 - self.palm_z)
+        return self._result("fast", law, curve, wall)
+
+    def run_slow(self, entry: SlowEntry) -> BenchResult:
+        """Preload, then increments each held until the palm settles; one point per level."""
+        law = entry.law
+        wall = time.perf_counter()
+        self.advance(law.s, law.t2)
+        hold = dict(min_hold=entry.min_hold, max_hold=entry.max_hold, quiet=entry.quiet,
+                    settle_speed=entry.settle_speed)
+        self.hold_until_settled(-entry.levels[0], **hold)
+        z0 = self.palm_z
+        curve = LoadCurve()
+        curve.add(self.data.time, entry.levels[0], 0.0)
+        for lo, hi in zip(entry.levels[:-1], entry.levels[1:]):
+            t0 = self.data.time
+            self.advance(lambda t, t0=t0, lo=lo, hi=hi: -step(t, t0, lo, t0 + entry.ramp, hi),
+                         t0 + entry.ramp)
+            self.hold_until_settled(-hi, **hold)
+            curve.add(self.data.time, hi, z0 - self.palm_z)
+        return self._result("slow", law, curve, wall)
+
+    def _result(self, entry: str, law: LoadLaw, curve: LoadCurve, wall: float) -> BenchResult:
+        return BenchResult(
+            slope_deg=self.slope_deg, entry=entry, gravity=self.gravity,
+            backend=self.ground.name, peak_load_N=float(law.peak),
+            sinkage_m=curve.sinkage_m[-1], curve=curve, palm_speed_end=self.palm_speed,
+            max_limit_violation_rad=self._viol_rad, max_limit_violation_m=self._viol_m,
+            wall_s=time.perf_counter() - wall, sim_time_s=float(self.data.time))

@@ -1,0 +1,137 @@
+"""Loading the gripper MJCF, the rigid-floor bench scene, and handles into the model.
+
+World frame: z is vertical (the load axis), gravity is ``-g z``. A slope of ``theta`` degrees
+tilts the ground by ``-theta`` about world y, so the bed's x axis points uphill and the
+world-vertical load has bed-frame components ``(sin(theta) s, 0, cos(theta) s)`` with
+``s < 0``: exactly the study's load law (see :mod:`sinkenv.load_law`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from sinkenv.constants import gravity_value
+from sinkenv.gripper_design import DEFAULT_DESIGN
+from sinkenv.validation import check_range
+
+
+class ModelError(RuntimeError):
+    """The MuJoCo model or its settings cannot be simulated (e.g. an unstable time step)."""
+
+
+def mjcf_path(name: str = "gripper.xml") -> Path:
+    """Path of a file of the installed ``mjcf/`` directory."""
+    path = Path(str(resources.files("sinkenv.mjcf") / name))
+    if not path.is_file():
+        raise FileNotFoundError(f"no MJCF file {name!r} in {path.parent}")
+    return path
+
+
+def ground_quat(slope_deg: float) -> np.ndarray:
+    """Orientation (w, x, y, z) of ground tilted so that +x of the bed points uphill by ``slope_deg``."""
+    h = -math.radians(slope_deg) / 2
+    return np.array([math.cos(h), 0.0, math.sin(h), 0.0])
+
+
+def bench_spec(slope_deg: float = 0.0, gravity: str | float = "earth",
+               timestep: float | None = None) -> mujoco.MjSpec:
+    """MjSpec of ``scene_bench.xml`` with the floor tilted and gravity set."""
+    check_range("slope_deg", slope_deg, 0.0, 60.0, "deg")
+    spec = mujoco.MjSpec.from_file(str(mjcf_path("scene_bench.xml")))
+    spec.geom("floor").quat = ground_quat(slope_deg)
+    spec.option.gravity = [0.0, 0.0, -gravity_value(gravity)]
+    if timestep is not None:
+        check_range("timestep", timestep, 1e-6, 0.05, "s")
+        spec.option.timestep = float(timestep)
+    return spec
+
+
+def bench_model(slope_deg: float = 0.0, gravity: str | float = "earth",
+                timestep: float | None = None, check_timestep: bool = True) -> mujoco.MjModel:
+    """Compiled rigid-floor bench; refuses a time step too large for the joint springs."""
+    model = bench_spec(slope_deg, gravity, timestep).compile()
+    if check_timestep:
+        limit = max_stable_timestep(model)
+        if model.opt.timestep > limit:
+            raise ModelError(
+                f"timestep {model.opt.timestep:g} s is too large for the joint springs: "
+                f"must be <= {limit:.3g} s (2/omega_max of the finger chain)")
+    return model
+
+
+def max_stable_timestep(model: mujoco.MjModel) -> float:
+    """Stability limit ``2 / omega_max`` of the explicit joint springs, s.
+
+    MuJoCo integrates passive spring forces explicitly (damping is implicit in
+    ``implicitfast``), so the step must resolve the fastest mode of ``M^-1 K`` at ``qpos0``
+    (semi-implicit Euler on ``x'' = -omega^2 x`` is stable for ``dt < 2 / omega``).
+    """
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    M = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, M)
+    K = np.zeros(model.nv)
+    for j in range(model.njnt):
+        if int(model.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
+            K[model.jnt_dofadr[j]] = model.jnt_stiffness[j]
+    Lc = np.linalg.cholesky(M)
+    Linv = np.linalg.inv(Lc)
+    omega2 = np.linalg.eigvalsh(Linv @ np.diag(K) @ Linv.T)
+    wmax = math.sqrt(max(float(omega2.max()), 1e-12))
+    return 2.0 / wmax
+
+
+@dataclass(frozen=True)
+class GripperIndex:
+    """Addresses of the gripper's joints and bodies in a compiled model."""
+
+    palm_body: int
+    slide_qpos: int
+    slide_dof: int
+    load_actuator: int
+    finger_joints: np.ndarray   # joint ids of sliders and phalanx hinges
+    hinge_joints: np.ndarray    # joint ids of the 32 phalanx hinges
+    slider_joints: np.ndarray   # joint ids of the 8 finger slides
+    gripper_bodies: np.ndarray  # the 41 body ids
+    collision_geoms: np.ndarray  # gripper collision geom ids
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> GripperIndex:
+        jid = lambda n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n)  # noqa: E731
+        d = DEFAULT_DESIGN
+        nf, nph = d.n_fingers, d.n_phalanges
+        hinges = [jid(f"finger{i}_phalanx{j}_hinge") for i in range(1, nf + 1) for j in range(1, nph + 1)]
+        sliders = [jid(f"finger{i}_slide") for i in range(1, nf + 1)]
+        palm = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "palm")
+        bodies = [b for b in range(model.nbody) if _descends(model, b, palm)]
+        geoms = [g for g in range(model.ngeom)
+                 if model.geom_bodyid[g] in bodies and model.geom_group[g] == 3]
+        slide = jid("wrist_slide")
+        return cls(
+            palm_body=palm,
+            slide_qpos=int(model.jnt_qposadr[slide]),
+            slide_dof=int(model.jnt_dofadr[slide]),
+            load_actuator=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, "load"),
+            finger_joints=np.array(sliders + hinges),
+            hinge_joints=np.array(hinges),
+            slider_joints=np.array(sliders),
+            gripper_bodies=np.array(bodies),
+            collision_geoms=np.array(geoms),
+        )
+
+    def gripper_mass(self, model: mujoco.MjModel) -> float:
+        return float(model.body_mass[self.gripper_bodies].sum())
+
+
+def _descends(model: mujoco.MjModel, body: int, root: int) -> bool:
+    while body > 0:
+        if body == root:
+            return True
+        body = int(model.body_parentid[body])
+    return False
