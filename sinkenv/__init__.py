@@ -4,4 +4,11 @@ MuJoCo model of the 41-body gripper, the study's load law and bench protocols, a
 sand bed, cheaper sinkage models and a Gymnasium environment.
 """
 
+import os as _os
+
+# Headless by default: MuJoCo picks its OpenGL backend when it is first imported, so choose
+# the offscreen EGL backend before that unless the user chose one or has a display.
+if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY"):
+    _os.environ["MUJOCO_GL"] = "egl"
+
 __version__ = "0.1.0"

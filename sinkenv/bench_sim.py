@@ -158,8 +158,18 @@ class GripperBench:
         self.ground.before_step(self.model, self.data)
         mujoco.mj_step(self.model, self.data)
 
+    _BAD = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
+            mujoco.mjtWarning.mjWARN_BADQPOS)
+
     def _check(self) -> None:
         d = self.data
+        # MuJoCo resets the state silently on NaN/inf (and warns): treat that as a blow-up too
+        bad = [w for w in self._BAD if d.warning[int(w)].number > 0]
+        if bad:
+            w = bad[0]
+            raise SimulationError(
+                f"NaN/inf or huge value detected by MuJoCo ({w.name}, dof/index {d.warning[int(w)].lastinfo}) "
+                f"by t = {d.time:.4f} s (slope {self.slope_deg} deg, timestep {self.model.opt.timestep} s)")
         if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
             raise SimulationError(f"NaN/inf in the gripper state at t = {d.time:.4f} s "
                                   f"(slope {self.slope_deg} deg, timestep {self.model.opt.timestep} s)")

@@ -162,3 +162,12 @@ class SlowEntry:
         if pk - lv[-1] > 1e-9:
             lv.append(pk)
         object.__setattr__(self, "levels", tuple(lv))
+
+
+def bench_peak_load(gravity: str | float = "earth") -> float:
+    """Peak of the bench protocols, N: the study's 66 N scaled by ``g / 9.81``.
+
+    The bench rig applied 66 N (the weight of a 20 kg robot on 3 legs, rounded up); on another
+    planet the same robot weighs ``g / 9.81`` as much (the study's lunar comparison).
+    """
+    return C.BENCH_PEAK_LOAD * gravity_value(gravity) / C.GRAVITY["earth"]

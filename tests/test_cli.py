@@ -1,0 +1,62 @@
+"""The ``sinkenv`` command line: bench output, render, and clear errors on bad input."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sinkenv.cli import main
+
+
+def test_bench_prints_table_and_writes_json(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--slopes", "0,15", "--json", str(out), "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "sinkage mm" in text and "12.98" in text  # the reference column at 0 deg
+    cases = json.loads(out.read_text())["cases"]
+    assert [c["slope_deg"] for c in cases] == [0.0, 15.0]
+    for c in cases:
+        assert c["entry"] == "fast" and c["backend"] == "rigid"
+        assert len(c["curve"]["load_N"]) == len(c["curve"]["sinkage_mm"]) > 100
+        assert c["sinkage_mm"] == pytest.approx(c["curve"]["sinkage_mm"][-1])
+        assert c["peak_load_N"] == pytest.approx(66.0)
+
+
+def test_bench_plot_is_written(tmp_path):
+    png = tmp_path / "curves.png"
+    assert main(["bench", "--slopes", "0", "--plot", str(png), "--quiet"]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["bench", "--slopes", "90"], "slope_deg"),
+    (["bench", "--gravity", "pluto"], "gravity"),
+    (["bench", "--gravity", "-3"], "gravity"),
+    (["bench", "--peak-load", "nan"], "peak_load"),
+    (["bench", "--timestep", "0.01"], "timestep"),
+])
+def test_bad_input_exits_nonzero_with_a_message(args, needle, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert needle in err and "Traceback" not in err
+
+
+def test_console_entry_point_runs_as_module():
+    p = subprocess.run([sys.executable, "-m", "sinkenv", "bench", "--slopes", "abc"],
+                       capture_output=True, text=True)
+    assert p.returncode != 0 and "--slopes" in p.stderr
+
+
+def test_render_writes_an_image_of_the_gripper(tmp_path):
+    import matplotlib.image
+
+    png = tmp_path / "rest.png"
+    assert main(["render", "--out", str(png), "--width", "320", "--height", "240"]) == 0
+    img = matplotlib.image.imread(png)[..., :3]
+    assert img.shape == (240, 320, 3)
+    # the white phalanges stand out against the sand-coloured floor and the dark sky
+    white = (img > 0.85).all(axis=-1)
+    assert 0.002 < white.mean() < 0.3
+    assert img.std() > 0.05

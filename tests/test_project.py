@@ -1,0 +1,29 @@
+"""Project hygiene: the README's commands are the ones CI runs; the reference data is intact."""
+
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _readme_commands():
+    text = (ROOT / "README.md").read_text()
+    quick = text.split("## Quick start", 1)[1].split("\n## ", 1)[0]
+    blocks = [b.split("\n", 1)[1].strip() for b in quick.split("```bash")[1:]]
+    return [b.split("```")[0].strip() for b in blocks]
+
+
+def test_readme_starts_with_two_commands_and_ci_runs_the_test_one():
+    main_cmd, test_cmd = _readme_commands()
+    assert "sinkenv bench" in main_cmd and "pytest" in test_cmd
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert test_cmd in ci.splitlines()
+
+
+def test_packaged_reference_matches_shared_reference():
+    shared = ROOT.parent / "shared" / "reference"
+    if not shared.is_dir():
+        pytest.skip("no ../shared/reference beside this checkout")
+    for f in shared.glob("*.csv"):
+        assert (ROOT / "sinkenv" / "data" / f.name).read_text() == f.read_text(), f.name

@@ -1,0 +1,85 @@
+"""The gripper on the rigid floor under the bench load schedules."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from sinkenv.bench_sim import GripperBench, SimulationError
+from sinkenv.load_law import FastEntry, SlowEntry
+
+#: stated tolerances on the (soft) joint limits of MuJoCo
+HINGE_LIMIT_TOL = math.radians(1.0)
+SLIDE_LIMIT_TOL = 0.5e-3
+#: "at rest": palm speed along the load axis, m/s
+REST_SPEED = 1e-4
+
+
+@pytest.mark.parametrize("slope,peak", [(0.0, 66.0), (0.0, 132.0), (35.0, 66.0), (35.0, 132.0)])
+def test_fast_entry_on_rigid_floor_is_stable_and_comes_to_rest(slope, peak):
+    bench = GripperBench(slope_deg=slope)
+    r = bench.run_fast(FastEntry(bench.law(peak=peak)))
+    assert np.all(np.isfinite(r.curve.sinkage_m))
+    assert r.max_limit_violation_rad <= HINGE_LIMIT_TOL
+    assert r.max_limit_violation_m <= SLIDE_LIMIT_TOL
+    assert r.palm_speed_end < REST_SPEED
+    assert r.curve.load_N[-1] == pytest.approx(peak)
+    # compliance of the fingers only: a few mm, growing with the load
+    assert 0.5e-3 < r.sinkage_m < 20e-3
+    assert np.all(np.diff(r.curve.sinkage_m) > -1e-5)
+
+
+def test_double_load_sinks_the_palm_further():
+    a = GripperBench().run_fast(FastEntry(GripperBench().law(peak=66.0)))
+    b = GripperBench().run_fast(FastEntry(GripperBench().law(peak=132.0)))
+    assert b.sinkage_m > 1.5 * a.sinkage_m
+
+
+def test_slow_entry_records_one_point_per_increment():
+    bench = GripperBench()
+    entry = SlowEntry(bench.law(peak=66.0))
+    r = bench.run_slow(entry)
+    assert r.curve.load_N == list(entry.levels)
+    assert r.curve.sinkage_m[0] == 0.0
+    assert np.all(np.diff(r.curve.sinkage_m) > 0.0)
+    assert r.palm_speed_end < entry.settle_speed
+
+
+def _finger_q(bench):
+    m, d = bench.model, bench.data
+    return d.qpos[m.jnt_qposadr[bench.index.finger_joints]].copy()
+
+
+def test_unloaded_fingers_spring_back_to_rest_pose():
+    # reference: the gripper hanging in the air, its weight carried by the wrist
+    hang = GripperBench(clearance=0.05)
+    w = hang.gripper_mass * hang.gravity
+    hang.advance(lambda t: w, 1.5)
+    rest = _finger_q(hang)
+    assert np.max(np.abs(rest)) < math.radians(0.5)  # springs hold the relaxed shape
+
+    bench = GripperBench()
+    bench.run_fast(FastEntry(bench.law(peak=132.0)))
+    assert np.max(np.abs(_finger_q(bench) - rest)) > math.radians(1.0)  # it was deformed
+    t0 = bench.data.time
+    bench.advance(lambda t: w + 3.0, t0 + 2.0)  # net lift: the foot leaves the ground
+    assert bench.data.ncon == 0
+    assert np.max(np.abs(_finger_q(bench) - rest)) < math.radians(0.05)
+
+
+def test_blow_up_is_reported_not_returned():
+    bench = GripperBench()
+    bench.data.qvel[bench.index.slide_dof + 5] = np.nan
+    with pytest.raises(SimulationError, match="NaN"):
+        bench.advance(lambda t: 0.0, 0.05)
+
+
+def test_moon_gravity_case_runs_at_the_scaled_load():
+    bench = GripperBench(gravity="moon")
+    law = bench.law()
+    assert law.peak == pytest.approx(20 * 1.62 / 3)
+    r = bench.run_fast(FastEntry(law))
+    assert r.curve.load_N[-1] == pytest.approx(20 * 1.62 / 3)
+    assert bench.model.opt.gravity[2] == pytest.approx(-1.62)
+    assert 0.0 < r.sinkage_m < 5e-3
