@@ -26,8 +26,12 @@ class ModelError(RuntimeError):
 
 
 def mjcf_path(name: str = "gripper.xml") -> Path:
-    """Path of a file of the installed ``mjcf/`` directory."""
-    path = Path(str(resources.files("sinkenv.mjcf") / name))
+    """Path of a file of ``mjcf/``: installed as ``sinkenv.mjcf``, or beside ``sinkenv/`` in a
+    source checkout (when the repository root comes first on ``sys.path``)."""
+    try:
+        path = Path(str(resources.files("sinkenv.mjcf") / name))
+    except ModuleNotFoundError:
+        path = Path(__file__).resolve().parent.parent / "mjcf" / name
     if not path.is_file():
         raise FileNotFoundError(f"no MJCF file {name!r} in {path.parent}")
     return path
