@@ -27,7 +27,8 @@ TOYOURA
 CLI
 ---
     python benchmarks/liggghts_runner.py --selftest [--steps 3000]
-        [--nprocs 1 2] [--repeats 2]
+        [--nprocs 1 2] [--repeats 2] [--rolling epsd2|epsd] [--wait-idle S]
+        [--rebuild-bed]
 
 Requires ``apt-get install -y liggghts`` (ships ``liggghts`` and the
 OpenMPI ``mpirun``).
@@ -119,6 +120,35 @@ def _command(input_file, nprocs, log_file):
     return cmd
 
 
+def idle_cores(sample_s=0.5):
+    """Idle CPU cores over ``sample_s`` seconds from /proc/stat (nan if n/a)."""
+    def snap():
+        with open("/proc/stat") as f:
+            v = [float(x) for x in f.readline().split()[1:]]
+        return v[3] + v[4], sum(v)          # idle + iowait, total
+    try:
+        import time
+        i0, t0 = snap()
+        time.sleep(sample_s)
+        i1, t1 = snap()
+        return (os.cpu_count() or 1) * (i1 - i0) / max(t1 - t0, 1e-9)
+    except OSError:
+        return float("nan")
+
+
+def wait_for_idle(nprocs, max_wait_s, min_idle=None):
+    """Block until ~nprocs cores are idle or max_wait_s elapsed; returns the last
+    idle-core reading."""
+    import time
+    if min_idle is None:
+        min_idle = nprocs - 0.3
+    t_end = time.time() + max_wait_s
+    while True:
+        idle = idle_cores(1.0)
+        if idle >= min_idle or time.time() >= t_end:
+            return idle
+
+
 def _tail(text, n=40):
     return "\n".join(text.strip().splitlines()[-n:])
 
@@ -133,19 +163,26 @@ def _execute(input_file, nprocs, workdir, timeout=None):
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
     env.setdefault("OMP_NUM_THREADS", "1")
+    # own process group, so that a timeout can stop mpirun and all its ranks
+    proc = subprocess.Popen(cmd, cwd=str(workdir), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, env=env,
+                            start_new_session=True)
     try:
-        proc = subprocess.run(cmd, cwd=str(workdir), capture_output=True,
-                              text=True, env=env, timeout=timeout)
+        out, _ = proc.communicate(timeout=timeout)
     except subprocess.TimeoutExpired as exc:
+        try:
+            os.killpg(proc.pid, 9)
+        except ProcessLookupError:
+            pass
+        out, _ = proc.communicate()
         text = log.read_text(errors="replace") if log.exists() else ""
         raise RuntimeError(f"LIGGGHTS timed out after {timeout}s: {' '.join(cmd)}\n"
-                           f"log tail:\n{_tail(text)}") from exc
+                           f"log tail:\n{_tail(text)}\nscreen tail:\n{_tail(out)}") from exc
     text = log.read_text(errors="replace") if log.exists() else ""
-    if proc.returncode != 0 or "ERROR" in text or "ERROR" in proc.stdout:
+    if proc.returncode != 0 or "ERROR" in text or "ERROR" in out:
         raise RuntimeError(
             f"LIGGGHTS failed (rc={proc.returncode}): {' '.join(cmd)}\n"
-            f"log tail:\n{_tail(text)}\nstdout/stderr tail:\n"
-            f"{_tail(proc.stdout + proc.stderr)}")
+            f"log tail:\n{_tail(text)}\nscreen (stdout+stderr) tail:\n{_tail(out)}")
     return text
 
 
@@ -184,6 +221,10 @@ def write_data_file(path, positions, radii, density, box):
 
 
 def _model_string(rolling):
+    """'model hertz tangential history rolling_friction <rolling>'; rolling in
+    {'epsd2', 'epsd', 'cdt'} or None/'none' for no rolling resistance."""
+    if rolling in (None, "none", "off", ""):
+        return "model hertz tangential history"
     return PAIR_MODEL.format(rolling=rolling)
 
 
@@ -205,7 +246,14 @@ def _material_block(material, rolling):
     return out
 
 
-def _common_head(data_file, material, dt, box, rolling, skin, radius):
+def _data_ref(data_file, input_file):
+    """How the input script names the data file: bare name when both live in
+    the same folder (LIGGGHTS is run with that folder as cwd), else absolute."""
+    d, i = Path(data_file).resolve(), Path(input_file).resolve()
+    return d.name if d.parent == i.parent else str(d)
+
+
+def _common_head(data_ref, material, dt, box, rolling, skin, radius):
     lx, ly, lz = (float(v) for v in box)
     model = _model_string(rolling)
     lines = [
@@ -218,7 +266,7 @@ def _common_head(data_file, material, dt, box, rolling, skin, radius):
         "communicate single vel yes",
         "processors * * 1",
         f"region domain block 0.0 {lx:.17g} 0.0 {ly:.17g} 0.0 {lz:.17g} units box",
-        f"read_data {Path(data_file).name}",
+        f"read_data {data_ref}",
         f"neighbor {skin:.17g} bin",
         "neigh_modify delay 0",
         *_material_block(material, rolling),
@@ -251,7 +299,8 @@ def write_input(path, data_file, material, dt, nsteps, box, nprocs=2,
         skin = 0.15 * radius
     if thermo_every is None:
         thermo_every = max(int(nsteps), 1)   # sparse: first + last step only
-    lines = _common_head(data_file, material, dt, box, rolling, skin, radius)
+    lines = _common_head(_data_ref(data_file, path), material, dt, box, rolling,
+                         skin, radius)
     lines.insert(1, f"# intended for {nprocs} MPI rank(s)")
     lines += [
         f"thermo {int(thermo_every)}",
@@ -289,9 +338,18 @@ def run_liggghts(positions, radii, material, dt, nsteps, box, nprocs=2,
                  keep=False):
     """Run LIGGGHTS on the given particles and return timing figures.
 
+    material: dict with density, youngs_modulus, poisson, restitution,
+    friction, rolling_friction (+ rolling_viscous_damping for rolling='epsd'),
+    see TOYOURA.  box = (Lx, Ly, Lz): floor z = 0 and four side walls at
+    x = 0, Lx, y = 0, Ly; open top (atoms above Lz would be lost).
+    rolling: 'epsd2' (default), 'epsd', 'cdt' or 'none'.  skin defaults to
+    0.15 * max radius.  workdir: kept if given, else a temp dir (removed).
+
     Returns dict with wall_s (LIGGGHTS 'Loop time', i.e. the run loop only,
     no setup / file reading), n_particles, n_steps, particle_steps_per_s,
-    memory_mb_per_proc, version, pair_style, nprocs, n_particles_start, dt.
+    memory_mb_per_proc, version, pair_style, and extras nprocs,
+    n_particles_start, dt, loadavg_1min (before, after), whitelist_warning
+    (True when LIGGGHTS runs the contact model un-optimised).
     Raises RuntimeError (with the log tail) when LIGGGHTS is missing/fails.
     """
     find_liggghts()
@@ -310,7 +368,10 @@ def run_liggghts(positions, radii, material, dt, nsteps, box, nprocs=2,
         pair = write_input(inp, data, material, dt, nsteps, box, nprocs,
                            rolling=rolling, skin=skin,
                            radius=float(np.max(rad)) if len(rad) else RADIUS)
+        idle_before = idle_cores(0.5)
+        load_before = os.getloadavg()[0]
         text = _execute(inp, nprocs, workdir, timeout=timeout)
+        load_after = os.getloadavg()[0]
         res = parse_log(text)
     finally:
         if tmp is not None and not keep:
@@ -326,6 +387,10 @@ def run_liggghts(positions, radii, material, dt, nsteps, box, nprocs=2,
         "nprocs": res["procs"],
         "n_particles_start": len(pos),
         "dt": dt,
+        # 1-min load average before/after (other jobs share the machine)
+        "loadavg_1min": (load_before, load_after),
+        "idle_cores_before": idle_before,
+        "whitelist_warning": "not located in any whitelist" in text,
     }
     return out
 
@@ -392,7 +457,8 @@ def make_settled_bed(n=30000, box=BOX, radius=RADIUS, material=TOYOURA, dt=None,
     try:
         data = workdir / "pour.data"
         write_data_file(data, pos0, radius, material["density"], sbox)
-        lines = _common_head(data, material, dt, sbox, DEFAULT_ROLLING,
+        inp = workdir / "in.settle"
+        lines = _common_head(_data_ref(data, inp), material, dt, sbox, DEFAULT_ROLLING,
                              0.15 * radius, radius)
         ke_thresh = ke_per_particle * n
         lines += [
@@ -412,9 +478,9 @@ def make_settled_bed(n=30000, box=BOX, radius=RADIUS, material=TOYOURA, dt=None,
             "variable stp equal step",
             'print "SETTLED ketot=${ketot} step=${stp}"',
             "dump dsettled all custom 1 settled.dump id type radius x y z",
+            'dump_modify dsettled format "%d %d %.17g %.17g %.17g %.17g"',
             "run 0",
         ]
-        inp = workdir / "in.settle"
         inp.write_text("\n".join(lines) + "\n")
         text = _execute(inp, nprocs, workdir)
         pos, rad = _read_dump(workdir / "settled.dump")
@@ -463,7 +529,8 @@ def liggghts_settled_bed(n=30000, box=BOX, radius=RADIUS, material=TOYOURA,
 # --------------------------------------------------------------------------
 # CLI
 # --------------------------------------------------------------------------
-def selftest(steps=3000, nprocs_list=(1, 2), repeats=2, rolling=DEFAULT_ROLLING):
+def selftest(steps=3000, nprocs_list=(1, 2), repeats=2, rolling=DEFAULT_ROLLING,
+             wait_idle_s=0.0):
     dt = default_dt()
     pos, rad = liggghts_settled_bed()
     print(f"bed: N={len(pos)} R={rad.mean():.4g} m  z_max={pos[:, 2].max():.4f} m "
@@ -472,6 +539,8 @@ def selftest(steps=3000, nprocs_list=(1, 2), repeats=2, rolling=DEFAULT_ROLLING)
     results = []
     for nprocs in nprocs_list:
         for rep in range(repeats):
+            if wait_idle_s > 0:
+                wait_for_idle(nprocs, wait_idle_s)
             r = run_liggghts(pos, rad, TOYOURA, dt, steps, BOX, nprocs=nprocs,
                              rolling=rolling)
             results.append(r)
@@ -479,6 +548,8 @@ def selftest(steps=3000, nprocs_list=(1, 2), repeats=2, rolling=DEFAULT_ROLLING)
                   f"steps={r['n_steps']} wall={r['wall_s']:.2f}s "
                   f"particle_steps/s={r['particle_steps_per_s']:.3e} "
                   f"mem/proc={r['memory_mb_per_proc']:.1f}MB "
+                  f"idle_cores={r['idle_cores_before']:.2f} "
+                  f"load1={r['loadavg_1min'][0]:.2f}->{r['loadavg_1min'][1]:.2f} "
                   f"version={r['version']} pair_style='{r['pair_style']}'",
                   flush=True)
     return results
@@ -491,13 +562,18 @@ def main(argv=None):
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--nprocs", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--repeats", type=int, default=2)
-    ap.add_argument("--rolling", default=DEFAULT_ROLLING, choices=["epsd2", "epsd"])
+    ap.add_argument("--rolling", default=DEFAULT_ROLLING,
+                    choices=["epsd2", "epsd", "cdt", "none"])
     ap.add_argument("--rebuild-bed", action="store_true")
+    ap.add_argument("--wait-idle", type=float, default=0.0, metavar="S",
+                    help="before each run wait up to S s for ~nprocs idle cores "
+                         "(the machine is shared)")
     args = ap.parse_args(argv)
     if args.rebuild_bed:
         liggghts_settled_bed(rebuild=True)
     if args.selftest:
-        selftest(args.steps, args.nprocs, args.repeats, args.rolling)
+        selftest(args.steps, args.nprocs, args.repeats, args.rolling,
+                 args.wait_idle)
     elif not args.rebuild_bed:
         ap.print_help()
     return 0

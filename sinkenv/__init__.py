@@ -11,4 +11,8 @@ import os as _os
 if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY"):
     _os.environ["MUJOCO_GL"] = "egl"
 
+# numba's OpenMP layer is the fastest here and exits promptly (TBB could stall exit under
+# load); numba reads this when it is imported, so set it first. Users may override it.
+_os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp tbb workqueue")
+
 __version__ = "0.1.0"

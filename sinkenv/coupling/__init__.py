@@ -1,0 +1,1 @@
+"""MuJoCo <-> DEM coupling: exact sphere-geom contact geometry and the force exchange."""

@@ -1,0 +1,421 @@
+"""DEM engine for a sand bed: spheres in an open-top rectangular box, numba kernels.
+
+Frame convention (the *bed frame*): z is normal to the bed floor (floor at z = 0, walls
+at x = 0, x = Lx, y = 0, y = Ly, open top). A slope of theta degrees is represented by
+tilting gravity in the bed frame, ``g_bed = g (-sin theta, 0, -cos theta)`` (downhill is
+-x); see :func:`slope_gravity`.
+
+Integration: symplectic (semi-implicit) Euler, v += dt F/m, w += dt T/I, x += dt v
+(spheres, I = 2/5 m r^2), which is the leapfrog form of the velocity-Verlet scheme of
+LIGGGHTS. External per-particle forces/torques (e.g. from MuJoCo geoms) are added to
+the contact forces and gravity at every step of a :meth:`DEMEngine.step` call.
+"""
+from __future__ import annotations
+
+import contextlib
+import math
+
+import numba
+import numpy as np
+
+from .contact import (damping_beta_calibrated, damping_beta_edem, dashpot_constants,
+                      effective_shear, effective_young)
+from .errors import DEMBlowUpError
+from .forces import (N_PARAMS, N_WALLS, P_BETA, P_CN, P_CR, P_CT, P_DT, P_EEFF, P_ETAR, P_GEFF, P_GX, P_GY,
+                     P_GZ, P_LX, P_LY, P_MU, P_MUR, P_WALLS, pair_forces, particle_update,
+                     pair_constants, run_steps)
+from .materials import Material, load_material
+from .neighbors import (N_CHUNKS, build_pairs, carry_history, cell_keys, chunk_bounds,
+                        grid_for, transpose_pairs)
+from .timestep import DT_SAFETY, check_dt, rayleigh_time
+
+#: Default Type C rolling viscous damping ratio eta_r (Ai et al. 2011). Chosen here, not
+#: taken from a source: with eta_r = 0 (pure LIGGGHTS epsd2) the rocking of resting
+#: particles on their rolling springs is undamped (pure rolling has no slip, so the
+#: tangential dashpot cannot act) and a 3000-particle bed still had 5-9 mm/s speeds
+#: after 2.5 s; with 0.3 it was below 0.5 mm/s after 0.6 s.
+ROLLING_DAMPING = 0.3
+
+#: Below this many particles the kernels run on one numba thread (parallel-region launch
+#: and barrier latency exceed the work; results are identical for any thread count).
+SERIAL_BELOW = 2000
+
+#: Allowed values of ``restitution_model``.
+RESTITUTION_MODELS = ("calibrated", "edem")
+
+
+def slope_gravity(theta_deg: float, g: float = 9.81) -> np.ndarray:
+    """Gravity in the bed frame for a bed inclined by ``theta_deg`` (downhill = -x):
+    g (-sin theta, 0, -cos theta)."""
+    t = math.radians(theta_deg)
+    return np.array([-g * math.sin(t), 0.0, -g * math.cos(t)])
+
+
+@contextlib.contextmanager
+def _one_thread():
+    old = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(old)
+
+
+class DEMEngine:
+    """Spheres with Hertz-Mindlin + EPSD2 rolling contacts in an open-top box.
+
+    State (plain C-contiguous float64 numpy arrays, modify them *in place*): ``pos``,
+    ``vel``, ``omega`` (N, 3); ``radius``, ``mass``, ``inertia`` (N,); after a step
+    ``force``, ``torque`` (N, 3) hold the total load of the last step. Particles are
+    periodically re-sorted in memory by cell for cache locality: ``ids[k]`` is the
+    original index (id) of the particle now stored in slot k (histories follow).
+
+    Parameters: ``box`` = (Lx, Ly) of the sandbox or None for no walls/floor;
+    ``gravity`` bed-frame 3-vector (m/s^2); ``dt`` (default ``dt_safety`` x Rayleigh
+    time; above 0.5 T_R raises ValueError); ``skin`` of the Verlet list (default
+    0.2 r_max); ``restitution_model``: "calibrated" (beta solved so that the
+    no-attraction Hertz dashpot returns exactly the material's e) or "edem" (beta from
+    ln e, literally as EDEM/LIGGGHTS; gives e_eff ~0.397 for e = 0.3 because of the
+    Fn >= 0 clip); ``rolling_damping``: Type C rolling damping ratio eta_r (default
+    :data:`ROLLING_DAMPING` = 0.3; 0 = pure EPSD2 as LIGGGHTS ``epsd2``);
+    blow-up limits ``max_overlap_ratio`` (delta/r_min), ``max_speed`` (default
+    0.05 r_min/dt: faster particles cross 5 % of a radius per step), ``ke_factor``;
+    checks every ``check_every`` steps; re-sort every ``resort_every`` list rebuilds
+    (0 = never).
+    """
+
+    def __init__(self, pos, radius, material: Material | str = "toyoura", *,
+                 box: tuple[float, float] | None = (0.446, 0.332),
+                 gravity=(0.0, 0.0, -9.81), dt: float | None = None,
+                 dt_safety: float = DT_SAFETY, vel=None, omega=None,
+                 skin: float | None = None, restitution_model: str = "calibrated",
+                 rolling_damping: float = ROLLING_DAMPING, check_every: int = 100,
+                 resort_every: int = 4, max_overlap_ratio: float = 0.1,
+                 max_speed: float | None = None, ke_factor: float = 100.0):
+        if isinstance(material, str):
+            material = load_material(material)
+        self.material = material
+        pos = np.ascontiguousarray(pos, dtype=np.float64)
+        if pos.ndim != 2 or pos.shape[1] != 3 or pos.shape[0] < 1:
+            raise ValueError(f"pos must have shape (N, 3), got {pos.shape}")
+        n = pos.shape[0]
+        radius = np.ascontiguousarray(np.broadcast_to(np.asarray(radius, np.float64), (n,)))
+        if not np.all(radius > 0):
+            raise ValueError("radius must be > 0 for every particle")
+        if restitution_model not in RESTITUTION_MODELS:
+            raise ValueError(f"restitution_model={restitution_model!r}; allowed values: "
+                             f"{RESTITUTION_MODELS}")
+        self.n = n
+        self.pos = pos.copy()
+        self.radius = radius.copy()
+        self.mass = material.density * 4.0 / 3.0 * np.pi * self.radius**3
+        self.inertia = 0.4 * self.mass * self.radius**2
+        self.vel = self._vec3(vel, "vel")
+        self.omega = self._vec3(omega, "omega")
+        self.force = np.zeros((n, 3))
+        self.torque = np.zeros((n, 3))
+        self.ids = np.arange(n, dtype=np.int64)
+        self.r_min = float(self.radius.min())
+        self.r_max = float(self.radius.max())
+        self.rayleigh_time = rayleigh_time(material, self.r_min)
+        self.dt = check_dt(dt if dt is not None else dt_safety * self.rayleigh_time,
+                           material, self.r_min)
+        self.skin = float(skin) if skin is not None else 0.2 * self.r_max
+        if not self.skin > 0:
+            raise ValueError(f"skin must be > 0, got {skin!r}")
+        self.box = None if box is None else (float(box[0]), float(box[1]))
+        self.restitution_model = restitution_model
+        if material.restitution >= 1.0:
+            beta = 0.0
+        elif restitution_model == "calibrated":
+            beta = damping_beta_calibrated(float(material.restitution))
+        else:
+            beta = damping_beta_edem(material.restitution)
+        self.beta = beta
+        p = np.zeros(N_PARAMS)
+        p[P_EEFF] = effective_young(material.young, material.poisson)
+        p[P_GEFF] = effective_shear(material.young, material.poisson)
+        p[P_BETA] = beta
+        p[P_MU] = material.friction
+        p[P_MUR] = material.rolling_friction
+        p[P_ETAR] = float(rolling_damping)
+        p[P_DT] = self.dt
+        p[P_CN], p[P_CT], p[P_CR] = dashpot_constants(p[P_EEFF], p[P_GEFF], beta,
+                                                      p[P_MUR], p[P_ETAR])
+        if self.box is not None:
+            p[P_LX], p[P_LY], p[P_WALLS] = self.box[0], self.box[1], 1.0
+        self._params = p
+        self.gravity = gravity
+        self.check_every = int(check_every)
+        self.resort_every = int(resort_every)
+        self.max_overlap_ratio = float(max_overlap_ratio)
+        self.max_speed = float(max_speed) if max_speed is not None else 0.05 * self.r_min / self.dt
+        self.ke_factor = float(ke_factor)
+        self.step_count = 0
+        self.time = 0.0
+        self.n_builds = 0
+        # per-particle wall contacts (floor, x0, x1, y0, y1) and external loads
+        self._wflag = np.zeros((n, N_WALLS), dtype=np.uint8)
+        self._wht = np.zeros((n, N_WALLS, 3))
+        self._whr = np.zeros((n, N_WALLS, 3))
+        self._fext = np.zeros((n, 3))
+        self._text = np.zeros((n, 3))
+        self._klo, self._khi = chunk_bounds(n)
+        self._disp = np.zeros(N_CHUNKS)
+        self._wall_ov = np.zeros(N_CHUNKS)
+        self._pair_ov = np.zeros(N_CHUNKS)
+        self._worst_overlap = 0.0
+        self._ke_prev = None
+        self._since_check = 0
+        # empty pair list, then the first build
+        self._pair_i = np.zeros(0, np.int32)
+        self._pair_j = np.zeros(0, np.int32)
+        self._flag = np.zeros(0, np.uint8)
+        self._ht = np.zeros((0, 3))
+        self._hr = np.zeros((0, 3))
+        self.rebuild()
+
+    # ------------------------------------------------------------------ helpers
+    def _vec3(self, a, name: str) -> np.ndarray:
+        if a is None:
+            return np.zeros((self.n, 3))
+        a = np.array(a, dtype=np.float64, order="C")
+        if a.shape != (self.n, 3):
+            raise ValueError(f"{name} must have shape ({self.n}, 3), got {a.shape}")
+        return a
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """Gravity in the bed frame (m/s^2), see :func:`slope_gravity`."""
+        return self._params[P_GX:P_GZ + 1].copy()
+
+    @gravity.setter
+    def gravity(self, g) -> None:
+        g = np.asarray(g, dtype=np.float64).reshape(3)
+        if not np.all(np.isfinite(g)):
+            raise ValueError(f"gravity must be finite, got {g}")
+        self._params[P_GX:P_GZ + 1] = g
+
+    @property
+    def n_pairs(self) -> int:
+        """Number of pairs in the Verlet list."""
+        return int(self._pair_i.size)
+
+    @property
+    def n_contacts(self) -> int:
+        """Particle-particle pairs in contact at the last force evaluation."""
+        return int(np.count_nonzero(self._flag))
+
+    def slots_of(self, ids) -> np.ndarray:
+        """Current storage slots of the particles with the given ids."""
+        inv = np.empty(self.n, dtype=np.int64)
+        inv[self.ids] = np.arange(self.n)
+        return inv[np.asarray(ids, dtype=np.int64)]
+
+    def kinetic_energy(self) -> float:
+        """Translational + rotational kinetic energy (J)."""
+        return float(0.5 * (self.mass @ np.einsum("ij,ij->i", self.vel, self.vel))
+                     + 0.5 * (self.inertia @ np.einsum("ij,ij->i", self.omega, self.omega)))
+
+    def state_nbytes(self) -> int:
+        """Bytes held in the engine's arrays (particle state, pair list, histories)."""
+        return sum(v.nbytes for v in vars(self).values() if isinstance(v, np.ndarray))
+
+    # ------------------------------------------------------------------ neighbour list
+    def rebuild(self) -> None:
+        """Rebuild the Verlet list now (optionally re-sorting particles by cell),
+        carrying the contact histories over by particle pair."""
+        self._check_finite()
+        n = self.n
+        cell_min = 2.0 * self.r_max + self.skin
+        old_i, old_j, old_flag = self._pair_i, self._pair_j, self._flag
+        old_ht, old_hr = self._ht, self._hr
+        old_to_new = np.arange(n, dtype=np.int64)
+        if self.resort_every > 0 and self.n_builds % self.resort_every == 0:
+            origin, inv, dims = grid_for(self.pos, cell_min)
+            perm = np.argsort(cell_keys(self.pos, origin, inv, dims), kind="stable")
+            if np.any(perm != old_to_new):
+                for a in (self.pos, self.vel, self.omega, self.radius, self.mass, self.inertia,
+                          self.force, self.torque, self.ids, self._wflag, self._wht, self._whr,
+                          self._fext, self._text):
+                    a[:] = a[perm]
+                old_to_new[perm] = np.arange(n, dtype=np.int64)
+        max_pairs = 64 * n + 1000
+        pair_i, pair_j, row_ptr = build_pairs(self.pos, self.radius, self.skin, cell_min,
+                                              max_pairs, self._klo, self._khi)
+        if row_ptr[-1] < 0:
+            self._blow_up(f"neighbour list exceeds {max_pairs} pairs (particles piled up)")
+        col_ptr, col_pairs = transpose_pairs(n, pair_j)
+        npairs = pair_i.size
+        flag = np.zeros(npairs, np.uint8)
+        ht = np.zeros((npairs, 3))
+        hr = np.zeros((npairs, 3))
+        if old_i.size:
+            olo, ohi = chunk_bounds(old_i.size)
+            carry_history(old_i, old_j, old_flag, old_ht, old_hr, old_to_new, row_ptr, pair_j,
+                          flag, ht, hr, olo, ohi)
+        self._pair_i, self._pair_j, self._row_ptr = pair_i, pair_j, row_ptr
+        self._col_ptr, self._col_pairs = col_ptr, col_pairs
+        self._flag, self._ht, self._hr = flag, ht, hr
+        self._fout = np.zeros((npairs, 9))
+        self._plo, self._phi = chunk_bounds(npairs)
+        self._pconst = pair_constants(self.radius, self.mass, self.inertia, pair_i, pair_j,
+                                      self._plo, self._phi)
+        self._pos_build = self.pos.copy()
+        self.n_builds += 1
+
+    def _list_valid(self) -> bool:
+        d = self.pos - self._pos_build
+        return bool(np.max(np.einsum("ij,ij->i", d, d)) <= (0.5 * self.skin) ** 2)
+
+    # ------------------------------------------------------------------ stepping
+    def _set_external(self, external_force, external_torque) -> bool:
+        if external_force is None and external_torque is None:
+            return False
+        for buf, a, name in ((self._fext, external_force, "external_force"),
+                             (self._text, external_torque, "external_torque")):
+            if a is None:
+                buf[:] = 0.0
+            else:
+                a = np.asarray(a, dtype=np.float64)
+                if a.shape != (self.n, 3):
+                    raise ValueError(f"{name} must have shape ({self.n}, 3), got {a.shape}")
+                buf[:] = a
+        return True
+
+    def _threads(self):
+        """Context: one numba thread for small systems (see :data:`SERIAL_BELOW`)."""
+        if self.n >= SERIAL_BELOW or numba.get_num_threads() == 1:
+            return contextlib.nullcontext()
+        return _one_thread()
+
+    def step(self, n: int = 1, external_force=None, external_torque=None) -> None:
+        """Advance ``n`` steps of ``dt``.
+
+        ``external_force`` / ``external_torque`` (N, 3), in N and N m, indexed like
+        ``pos`` at the time of the call (they follow the particles if a re-sort happens
+        during the call), are added at every one of the ``n`` steps. Raises
+        :class:`DEMBlowUpError` (state left as is) instead of ever returning NaN."""
+        n = int(n)
+        if n < 0:
+            raise ValueError(f"n must be >= 0, got {n}")
+        with self._threads():
+            self._step(n, self._set_external(external_force, external_torque))
+
+    def _step(self, n: int, has_ext: bool) -> None:
+        if not self._list_valid():
+            self.rebuild()
+        remaining = n
+        while remaining > 0:
+            chunk = min(remaining, self.check_every - self._since_check)
+            done, worst, need_rebuild = run_steps(
+                chunk, self.pos, self.vel, self.omega, self.radius, self.mass, self.inertia,
+                self.force, self.torque, self._pair_i, self._pair_j, self._pconst, self._row_ptr,
+                self._col_ptr, self._col_pairs, self._flag, self._ht, self._hr, self._fout,
+                self._wflag, self._wht, self._whr, self._fext, self._text, has_ext,
+                self._params, self._pos_build, (0.5 * self.skin) ** 2, self._plo, self._phi,
+                self._klo, self._khi, self._pair_ov, self._wall_ov, self._disp)
+            self.step_count += done
+            self.time += done * self.dt
+            remaining -= done
+            self._since_check += done
+            self._worst_overlap = max(self._worst_overlap, worst / self.r_min)
+            if self._since_check >= self.check_every or remaining == 0 or need_rebuild:
+                self.check()
+            if need_rebuild:
+                self.rebuild()
+
+    def compute_forces(self, external_force=None, external_torque=None):
+        """Evaluate force/torque at the current state without integrating.
+
+        Note: like a step, this advances the contact histories by one ``dt`` of
+        relative motion (positions stay fixed). Returns (force, torque) views."""
+        has_ext = self._set_external(external_force, external_torque)
+        with self._threads():
+            return self._compute_forces(has_ext)
+
+    def _compute_forces(self, has_ext: bool):
+        if not self._list_valid():
+            self.rebuild()
+        pair_forces(self.pos, self.vel, self.omega, self.radius,
+                    self._pair_i, self._pair_j, self._pconst, self._flag, self._ht, self._hr, self._fout,
+                    self._params, self._plo, self._phi, self._pair_ov)
+        particle_update(self.pos, self.vel, self.omega, self.radius, self.mass, self.inertia,
+                        self.force, self.torque, self._row_ptr, self._col_ptr,
+                        self._col_pairs, self._flag, self._fout, self._wflag, self._wht,
+                        self._whr, self._fext, self._text, has_ext, self._params, False,
+                        self._pos_build, self._klo, self._khi, self._disp, self._wall_ov)
+        self._worst_overlap = max(self._worst_overlap,
+                                  max(self._pair_ov.max(), self._wall_ov.max()) / self.r_min)
+        self.check()
+        return self.force, self.torque
+
+    # ------------------------------------------------------------------ blow-up checks
+    def _speeds2(self) -> np.ndarray:
+        return np.einsum("ij,ij->i", self.vel, self.vel)
+
+    def _worst_particle_overlap(self) -> tuple[int, float]:
+        """(slot, delta/r) of the particle in the largest contact overlap now."""
+        best, ratio = -1, 0.0
+        if self._pair_i.size:
+            i, j = self._pair_i.astype(np.int64), self._pair_j.astype(np.int64)
+            dist = np.linalg.norm(self.pos[j] - self.pos[i], axis=1)
+            ov = (self.radius[i] + self.radius[j] - dist) / np.minimum(self.radius[i],
+                                                                       self.radius[j])
+            if ov.size and np.nanmax(ov) > 0:
+                p = int(np.nanargmax(ov))
+                best, ratio = int(i[p]), float(ov[p])
+        if self.box is not None:
+            x, y, z = self.pos.T
+            gaps = np.stack([z, x, self.box[0] - x, y, self.box[1] - y], axis=1)
+            ov = (self.radius[:, None] - gaps) / self.radius[:, None]
+            k = int(np.nanargmax(ov.max(axis=1)))
+            if ov[k].max() > ratio:
+                best, ratio = k, float(ov[k].max())
+        return best, ratio
+
+    def _blow_up(self, reason: str, particle: int | None = None):
+        s2 = self._speeds2()
+        finite = np.isfinite(s2)
+        vmax = float(np.sqrt(s2[finite].max())) if finite.any() else float("nan")
+        if particle is None:
+            bad = np.flatnonzero(~np.all(np.isfinite(np.hstack([self.pos, self.vel,
+                                                                self.omega])), axis=1))
+            particle = int(bad[0]) if bad.size else int(np.argmax(np.where(finite, s2, -1)))
+        with np.errstate(all="ignore"):
+            _, ratio = self._worst_particle_overlap()
+            ke = self.kinetic_energy()
+        raise DEMBlowUpError(reason, step=self.step_count, particle=particle,
+                             particle_id=int(self.ids[particle]) if particle >= 0 else -1,
+                             overlap_ratio=max(ratio, self._worst_overlap), max_speed=vmax,
+                             kinetic_energy=ke)
+
+    def _check_finite(self) -> None:
+        if not (np.isfinite(self.pos).all() and np.isfinite(self.vel).all()
+                and np.isfinite(self.omega).all()):
+            self._blow_up("non-finite position/velocity/angular velocity (NaN or inf)")
+
+    def check(self) -> None:
+        """Raise :class:`DEMBlowUpError` if the state is non-finite, an overlap exceeds
+        ``max_overlap_ratio`` r, a speed exceeds ``max_speed`` or the kinetic energy grew
+        more than ``ke_factor`` x (previous check + reference energy)."""
+        self._since_check = 0
+        self._check_finite()
+        if self._worst_overlap > self.max_overlap_ratio:
+            k, ratio = self._worst_particle_overlap()
+            self._blow_up(f"overlap/R = {self._worst_overlap:.4g} exceeds "
+                          f"max_overlap_ratio = {self.max_overlap_ratio:g}", particle=k)
+        self._worst_overlap = 0.0
+        s2 = self._speeds2()
+        k = int(np.argmax(s2))
+        if s2[k] > self.max_speed**2:
+            self._blow_up(f"speed {math.sqrt(s2[k]):.4g} m/s exceeds max_speed = "
+                          f"{self.max_speed:.4g} m/s", particle=k)
+        ke = self.kinetic_energy()
+        g = float(np.linalg.norm(self._params[P_GX:P_GZ + 1]))
+        zspan = float(np.ptp(self.pos[:, 2])) + 2.0 * self.r_max
+        e_ref = float(self.mass.sum()) * (g * zspan + 0.5 * (0.1 * self.max_speed) ** 2)
+        if self._ke_prev is not None and ke > self.ke_factor * (self._ke_prev + e_ref):
+            self._blow_up(f"kinetic energy exploded from {self._ke_prev:.4g} J to {ke:.4g} J",
+                          particle=k)
+        self._ke_prev = ke

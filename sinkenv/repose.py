@@ -1,0 +1,180 @@
+"""Angle of repose by the lifting-cylinder test (heap test).
+
+A vertical tube of inner radius ``Rc`` standing on the floor is filled with particles, the
+fill settles, the tube is lifted at constant speed, the released material spreads into a
+conical heap on the (same-material) floor, and the heap settles. The angle of repose is the
+slope of the heap's flank: the surface height (highest sphere top) in radial bins, fitted by
+a straight line between 20 % and 80 % of the heap height. This is the standard calibration
+test of EDEM-type DEM studies (e.g. the "lifting cylinder" of the study's soil models).
+
+The tube is a ring of ``n_segments`` thin frictional boxes (exact box distances through
+:class:`sinkenv.coupling.geom_contacts.GeomContacts`, the same code path as the gripper),
+a 24-gon whose flat inner faces lie at ``Rc``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from tqdm import tqdm
+
+from sinkenv.coupling.geom_contacts import GeomContacts
+from sinkenv.coupling.geometry import BOX
+from sinkenv.dem.bed import settle
+from sinkenv.dem.engine import DEMEngine
+from sinkenv.dem.materials import Material, load_material
+from sinkenv.validation import check_range
+
+
+@dataclass(frozen=True)
+class ReposeResult:
+    """Measured angle of repose and how it was obtained (SI units, angle in degrees)."""
+
+    soil: str
+    angle_deg: float
+    angle_std_deg: float
+    particle_radius: float
+    n_particles: int
+    rolling_friction: float
+    young: float
+    heap_height: float
+    wall_s: float
+    sim_time_s: float
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d["particle_radius_mm"] = 1e3 * d.pop("particle_radius")
+        d["heap_height_mm"] = 1e3 * d.pop("heap_height")
+        return d
+
+
+def _tube(rc: float, height: float, n: int, thick: float, cx: float, cy: float):
+    """Centres, rotation matrices and half-sizes of the boxes of an n-gon tube."""
+    half_w = rc * math.tan(math.pi / n) + thick
+    pos, mat = [], []
+    for k in range(n):
+        a = 2 * math.pi * k / n
+        u = np.array([math.cos(a), math.sin(a), 0.0])   # local x: radial
+        v = np.array([-math.sin(a), math.cos(a), 0.0])  # local y: tangential
+        w = np.array([0.0, 0.0, 1.0])
+        pos.append([cx + (rc + thick) * u[0], cy + (rc + thick) * u[1], height / 2])
+        mat.append(np.stack([u, v, w], axis=1).ravel())  # columns = local axes
+    size = np.tile([thick, half_w, height / 2], (n, 1))
+    return np.array(pos), np.array(mat), size
+
+
+def _fill(rc: float, height: float, radius: float, poly: float, rng) -> tuple[np.ndarray, np.ndarray]:
+    """Jittered lattice of spheres inside the tube, up to ``height``."""
+    rmax = radius * (1 + poly)
+    a = 2.2 * rmax
+    xs = np.arange(-rc + rmax, rc - rmax + 1e-12, a)
+    zs = np.arange(rmax, height, a)
+    X, Y, Z = np.meshgrid(xs, xs, zs, indexing="ij")
+    p = np.stack([X.ravel(), Y.ravel(), Z.ravel()], axis=1)
+    p = p[np.lexsort((p[:, 0], p[:, 1], p[:, 2]))]
+    gap = 0.5 * (a - 2 * rmax) * 0.99
+    p = p + rng.uniform(-gap, gap, p.shape)
+    p[:, 2] = np.maximum(p[:, 2], rmax)
+    p = p[np.hypot(p[:, 0], p[:, 1]) < rc - 1.05 * rmax]  # clear of the tube's flat faces
+    rad = radius * (1 + poly * rng.uniform(-1, 1, len(p)))
+    return p, rad
+
+
+def heap_angle(pos: np.ndarray, radius: np.ndarray, cx: float, cy: float,
+               n_sectors: int = 8) -> tuple[float, float, float]:
+    """(mean angle deg, std over azimuthal sectors deg, heap height m) of a conical heap."""
+    rho = np.hypot(pos[:, 0] - cx, pos[:, 1] - cy)
+    top = pos[:, 2] + radius
+    h = float(np.quantile(top[rho < 4 * radius.mean()], 0.9)) if np.any(rho < 4 * radius.mean()) else float(top.max())
+    width = 2.0 * float(radius.mean())
+    phi = np.arctan2(pos[:, 1] - cy, pos[:, 0] - cx)
+    sector = ((phi + np.pi) / (2 * np.pi) * n_sectors).astype(int) % n_sectors
+    angles = []
+    for s in range(n_sectors):
+        sel = sector == s
+        bins = (rho[sel] / width).astype(int)
+        if bins.size == 0:
+            continue
+        surf = np.full(bins.max() + 1, -np.inf)
+        np.maximum.at(surf, bins, top[sel])
+        centres = (np.arange(surf.size) + 0.5) * width
+        ok = np.isfinite(surf) & (surf > 0.2 * h) & (surf < 0.8 * h)
+        if ok.sum() >= 3:
+            slope = np.polyfit(centres[ok], surf[ok], 1)[0]
+            angles.append(math.degrees(math.atan(max(-slope, 0.0))))
+    if not angles:
+        raise RuntimeError("no heap flank found: the heap is too flat or too small to measure")
+    return float(np.mean(angles)), float(np.std(angles)), h
+
+
+def lifting_cylinder(soil: str | Material = "toyoura", radius: float = 0.004,
+                     polydispersity: float = 0.1, tube_radius_factor: float = 15.0,
+                     fill_ratio: float = 2.0, lift_speed: float = 0.05,
+                     rolling_friction: float | None = None, young_scale: float = 1.0,
+                     seed: int = 0, progress: bool = True) -> ReposeResult:
+    """Run the lifting-cylinder test and measure the heap's angle of repose.
+
+    ``radius``: mean particle radius (m); tube inner radius ``tube_radius_factor * radius``;
+    fill height ``fill_ratio * tube radius``; ``lift_speed`` in m/s; ``rolling_friction``
+    overrides the material's mu_r (for calibration); ``young_scale`` scales E.
+    """
+    check_range("radius", radius, 2e-4, 0.02, "m")
+    check_range("polydispersity", polydispersity, 0.0, 0.5)
+    check_range("lift_speed", lift_speed, 1e-3, 1.0, "m/s")
+    check_range("young_scale", young_scale, 1e-4, 1.0)
+    wall = time.perf_counter()
+    mat = load_material(soil) if isinstance(soil, str) else soil
+    if rolling_friction is not None:
+        mat = mat.replace(rolling_friction=check_range("rolling_friction", rolling_friction, 0.0, 2.0))
+    if young_scale != 1.0:
+        mat = mat.scaled_young(young_scale)
+    rng = np.random.default_rng(seed)
+    rc = tube_radius_factor * radius
+    fill_h = fill_ratio * rc
+    # floor wide enough for the heap: base radius of a 25-degree cone of the fill volume
+    vol = math.pi * rc * rc * fill_h
+    base = (3 * vol / (math.pi * math.tan(math.radians(25)))) ** (1 / 3)
+    L = 2 * (base + 6 * radius)
+    cx = cy = L / 2
+    pos, rad = _fill(rc, fill_h, radius, polydispersity, rng)
+    pos[:, 0] += cx
+    pos[:, 1] += cy
+    eng = DEMEngine(pos, rad, mat, box=(L, L), gravity=(0.0, 0.0, -9.81))
+    tube_h = fill_h * 1.5
+    gpos, gmat, gsize = _tube(rc, tube_h, 24, max(radius, 0.002), cx, cy)
+    ng = len(gpos)
+    geoms = GeomContacts(eng, np.full(ng, BOX), gsize, np.zeros(ng, dtype=np.int64), 1)
+    bcom = np.array([[cx, cy, tube_h / 2]])
+    zero = np.zeros((1, 3))
+
+    def run(steps: int, v: float) -> None:
+        nonlocal gpos, bcom
+        for _ in range(steps):
+            f, t, _ = geoms.compute(gpos, gmat, bcom, np.array([[0.0, 0.0, v]]), zero)
+            eng.step(1, external_force=f, external_torque=t)
+            if v:
+                gpos = gpos + np.array([0.0, 0.0, v * eng.dt])
+                bcom = bcom + np.array([0.0, 0.0, v * eng.dt])
+
+    # 1. the fill settles inside the tube
+    chunk = max(1, int(0.01 / eng.dt))
+    for _ in range(int(0.6 / 0.01)):
+        run(chunk, 0.0)
+        if np.sqrt(np.einsum("ij,ij->i", eng.vel, eng.vel).max()) < 0.01:
+            break
+    # 2. lift until the tube's bottom clears the top of the fill
+    clear = float((eng.pos[:, 2] + eng.radius).max()) + 2 * radius
+    lift_t = clear / lift_speed
+    n_chunks = max(1, int(math.ceil(lift_t / 0.01)))
+    for _ in tqdm(range(n_chunks), desc=f"repose {mat.name}", unit="x10ms", disable=not progress):
+        run(chunk, lift_speed)
+    # 3. the heap settles (tube gone)
+    settle(eng, t_max=3.0)
+    inside = (eng.pos[:, 0] > 0) & (eng.pos[:, 0] < L)
+    angle, std, h = heap_angle(eng.pos[inside], eng.radius[inside], cx, cy)
+    return ReposeResult(soil=mat.name, angle_deg=angle, angle_std_deg=std, particle_radius=radius,
+                        n_particles=eng.n, rolling_friction=mat.rolling_friction, young=mat.young,
+                        heap_height=h, wall_s=time.perf_counter() - wall, sim_time_s=eng.time)
