@@ -69,7 +69,7 @@ def _tube(rc: float, height: float, n: int, thick: float, cx: float, cy: float):
 def _fill(rc: float, height: float, radius: float, poly: float, rng) -> tuple[np.ndarray, np.ndarray]:
     """Jittered lattice of spheres inside the tube, up to ``height``."""
     rmax = radius * (1 + poly)
-    a = 2.2 * rmax
+    a = 2.05 * rmax
     xs = np.arange(-rc + rmax, rc - rmax + 1e-12, a)
     zs = np.arange(rmax, height, a)
     X, Y, Z = np.meshgrid(xs, xs, zs, indexing="ij")

@@ -1,0 +1,240 @@
+"""Prepared sand beds of the bench sandbox, cached on disk.
+
+Preparation (each step's criterion stated):
+1. fill: spheres on a jittered lattice sized to fill the sandbox to ``depth`` at a packing
+   fraction of 0.6, i.e. about 15-20 % more than the loose packing that results, so that the
+   strike-off has material to remove (:func:`sinkenv.dem.bed.lattice_bed`);
+2. settle under gravity normal to the floor until quiet (:func:`sinkenv.dem.bed.settle`:
+   max translational speed < 5 mm/s and rms speed < 1 mm/s at 3 checks 10 ms apart);
+3. strike off: remove every sphere whose top is above ``depth`` (a blade at 100 mm); settle;
+4. tilt (slope > 0): gravity turns to ``g (-sin theta, 0, -cos theta)`` in the bed frame
+   (downhill -x, :func:`sinkenv.dem.engine.slope_gravity`) and the bed settles again. If
+   surface particles ran downhill by more than ``FAILURE_RUNOUT`` particle diameters, the
+   slope failed (avalanche): the bed is marked ``slope_failed`` and the run-out recorded.
+
+Cache: one ``.npz`` per bed, named by a SHA-256 key of everything that changes the bed
+(soil and its parameters, particle size and spread, box, depth, slope, gravity, seed) and
+of the source code that made it (:data:`CODE_VERSION`). Files are written atomically (a
+temporary file renamed over the target) under a per-key lock, so concurrent workers never
+see half a file; a file that cannot be read, or whose stored key or arrays do not match, is
+rebuilt, never trusted.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import io
+import json
+import math
+import os
+import warnings
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from sinkenv.constants import SAND_DEPTH, SANDBOX, gravity_value
+from sinkenv.dem.bed import lattice_bed, packing_fraction, settle
+from sinkenv.dem.engine import DEMEngine, slope_gravity
+from sinkenv.dem.materials import load_material
+from sinkenv.io import write_bytes_atomic
+from sinkenv.validation import check_range
+
+#: run-out (in particle diameters) of the surface layer beyond which a tilted bed has failed
+FAILURE_RUNOUT = 2.0
+
+
+def _code_version() -> str:
+    """Hash of the sources that make a bed: the DEM engine and this module."""
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for p in sorted([*(root / "dem").glob("*.py"), root / "beds.py"]):
+        h.update(p.name.encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+CODE_VERSION = _code_version()
+
+
+def default_cache_dir() -> Path:
+    """``$SINKENV_CACHE_DIR`` or ``~/.cache/sinkenv``, with a ``beds/`` folder."""
+    base = os.environ.get("SINKENV_CACHE_DIR") or Path.home() / ".cache" / "sinkenv"
+    return Path(base) / "beds"
+
+
+@dataclass(frozen=True)
+class BedSpec:
+    """Everything that changes a prepared bed (SI units; slope in degrees)."""
+
+    soil: str = "toyoura"
+    radius: float = 0.004
+    polydispersity: float = 0.1
+    box: tuple[float, float] = (SANDBOX[0], SANDBOX[1])
+    depth: float = SAND_DEPTH
+    slope_deg: float = 0.0
+    gravity: float = 9.81
+    seed: int = 0
+    young_scale: float = 1.0
+    rolling_friction: float | None = None
+
+    def __post_init__(self) -> None:
+        load_material(self.soil)
+        check_range("radius", self.radius, 5e-4, 0.02, "m")
+        check_range("polydispersity", self.polydispersity, 0.0, 0.5)
+        check_range("box[0]", self.box[0], 0.02, 5.0, "m")
+        check_range("box[1]", self.box[1], 0.02, 5.0, "m")
+        check_range("depth", self.depth, 4 * self.radius, 2.0, "m")
+        check_range("slope_deg", self.slope_deg, 0.0, 60.0, "deg")
+        object.__setattr__(self, "gravity", gravity_value(self.gravity))
+        check_range("young_scale", self.young_scale, 1e-4, 1.0)
+        if self.rolling_friction is not None:
+            check_range("rolling_friction", self.rolling_friction, 0.0, 2.0)
+        object.__setattr__(self, "box", (float(self.box[0]), float(self.box[1])))
+
+    def material(self):
+        mat = load_material(self.soil)
+        if self.rolling_friction is not None:
+            mat = mat.replace(rolling_friction=self.rolling_friction)
+        return mat.scaled_young(self.young_scale) if self.young_scale != 1.0 else mat
+
+    def key(self) -> str:
+        blob = json.dumps({"spec": asdict(self), "material": asdict(self.material()),
+                           "code": CODE_VERSION}, sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()[:24]
+
+
+@dataclass
+class Bed:
+    """A prepared bed: particle state in the bed frame plus how it was made."""
+
+    spec: BedSpec
+    pos: np.ndarray
+    vel: np.ndarray
+    omega: np.ndarray
+    radius: np.ndarray
+    info: dict = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        return int(self.radius.size)
+
+    def engine(self, **kw) -> DEMEngine:
+        """A DEM engine holding this bed (gravity of the spec, tilted by its slope)."""
+        kw.setdefault("gravity", slope_gravity(self.spec.slope_deg, self.spec.gravity))
+        return DEMEngine(self.pos, self.radius, self.spec.material(), box=self.spec.box,
+                         vel=self.vel, omega=self.omega, **kw)
+
+
+def _surface_ids(pos: np.ndarray, radius: np.ndarray, box, cell: float) -> np.ndarray:
+    """Indices of the highest sphere in each square column of side ``cell``."""
+    nx, ny = max(1, int(box[0] // cell)), max(1, int(box[1] // cell))
+    cx = np.clip((pos[:, 0] / box[0] * nx).astype(int), 0, nx - 1)
+    cy = np.clip((pos[:, 1] / box[1] * ny).astype(int), 0, ny - 1)
+    col = cx * ny + cy
+    order = np.lexsort((pos[:, 2] + radius, col))
+    last = np.r_[col[order][1:] != col[order][:-1], True]
+    return order[last]
+
+
+def build_bed(spec: BedSpec, progress: bool = False) -> Bed:
+    """Fill, settle, strike off, settle, and tilt (see the module docstring)."""
+    mat = spec.material()
+    pos, rad = lattice_bed(spec.box, depth=spec.depth, radius=spec.radius, material=mat,
+                           seed=spec.seed, polydispersity=spec.polydispersity)
+    eng = DEMEngine(pos, rad, mat, box=spec.box, gravity=(0.0, 0.0, -spec.gravity))
+    info: dict = {"n_filled": int(eng.n)}
+    info["settle_fill"] = settle(eng, t_max=3.0, verbose=progress)
+    keep = eng.pos[:, 2] + eng.radius <= spec.depth
+    info["n_struck_off"] = int((~keep).sum())
+    eng = DEMEngine(eng.pos[keep], eng.radius[keep], mat, box=spec.box,
+                    gravity=(0.0, 0.0, -spec.gravity), vel=eng.vel[keep], omega=eng.omega[keep])
+    info["settle_strike"] = settle(eng, t_max=1.0, verbose=progress)
+    info["slope_failed"] = False
+    info["runout_diameters"] = 0.0
+    if spec.slope_deg > 0.0:
+        surf = _surface_ids(eng.pos, eng.radius, spec.box, 4 * spec.radius)
+        ids = eng.ids[surf].copy()
+        before = eng.pos[surf].copy()
+        eng.gravity = slope_gravity(spec.slope_deg, spec.gravity)
+        info["settle_tilt"] = settle(eng, t_max=3.0, verbose=progress)
+        after = eng.pos[eng.slots_of(ids)]
+        runout = np.quantile(-(after[:, 0] - before[:, 0]), 0.9) / (2 * spec.radius)
+        info["runout_diameters"] = float(runout)
+        info["slope_failed"] = bool(runout > FAILURE_RUNOUT or not info["settle_tilt"]["quiet"])
+    pf = packing_fraction(eng.pos, eng.radius, spec.box)
+    bulk = pf["bulk"] if math.isfinite(pf["bulk"]) else None  # None: box too small for a core
+    info.update({"packing_bulk": bulk, "packing_overall": pf["overall"],
+                 "height": pf["height"], "n_particles": int(eng.n), "code_version": CODE_VERSION})
+    order = np.argsort(eng.ids, kind="stable")  # store in a canonical order
+    return Bed(spec, eng.pos[order].copy(), eng.vel[order].copy(), eng.omega[order].copy(),
+               eng.radius[order].copy(), info)
+
+
+def _save(bed: Bed, path: Path) -> None:
+    buf = io.BytesIO()
+    meta = {"key": bed.spec.key(), "spec": asdict(bed.spec), "info": bed.info}
+    np.savez(buf, pos=bed.pos, vel=bed.vel, omega=bed.omega, radius=bed.radius,
+             meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8))
+    write_bytes_atomic(path, buf.getvalue())
+
+
+def _load(spec: BedSpec, path: Path) -> Bed | None:
+    """The cached bed, or None if missing, unreadable, stale or inconsistent."""
+    if not path.is_file():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(bytes(z["meta"]).decode())
+            arrays = {k: np.array(z[k]) for k in ("pos", "vel", "omega", "radius")}
+    except Exception as exc:  # truncated zip, bad JSON, missing member...
+        warnings.warn(f"bed cache {path} is unreadable ({exc!r}); rebuilding", stacklevel=3)
+        return None
+    n = arrays["radius"].shape[0] if arrays["radius"].ndim == 1 else -1
+    ok = (meta.get("key") == spec.key() and n > 0
+          and all(arrays[k].shape == (n, 3) for k in ("pos", "vel", "omega"))
+          and all(np.isfinite(a).all() for a in arrays.values()) and np.all(arrays["radius"] > 0))
+    if not ok:
+        warnings.warn(f"bed cache {path} does not match its key or is inconsistent; rebuilding",
+                      stacklevel=3)
+        return None
+    return Bed(spec, info=meta["info"], **arrays)
+
+
+@contextmanager
+def _locked(path: Path):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.with_suffix(".lock"), "w") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def prepare_bed(spec: BedSpec, cache_dir: str | os.PathLike | None = None,
+                progress: bool = False) -> Bed:
+    """The bed for ``spec``: from the cache if a valid one exists, else built and cached."""
+    path = cache_path(spec, cache_dir)
+    bed = _load(spec, path)
+    if bed is not None:
+        return bed
+    with _locked(path):
+        bed = _load(spec, path)  # another worker may have built it meanwhile
+        if bed is None:
+            bed = build_bed(spec, progress=progress)
+            _save(bed, path)
+    return bed
+
+
+def cache_path(spec: BedSpec, cache_dir: str | os.PathLike | None = None) -> Path:
+    """Where :func:`prepare_bed` keeps the bed of ``spec``."""
+    folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    return folder / f"bed_{spec.soil}_{spec.key()}.npz"
+
+
+def bed_mass(bed: Bed) -> float:
+    """Total particle mass, kg."""
+    return float(bed.spec.material().density * 4.0 / 3.0 * math.pi * np.sum(bed.radius**3))

@@ -1,0 +1,103 @@
+"""Prepared beds: strike-off, packing, slope failure, and a cache that is never trusted blindly."""
+
+import multiprocessing as mp
+import warnings
+
+import numpy as np
+import pytest
+
+from sinkenv.beds import BedSpec, build_bed, cache_path, prepare_bed
+
+SMALL = dict(radius=0.004, box=(0.09, 0.07), depth=0.032, seed=3)
+
+
+@pytest.fixture(scope="module")
+def flat_bed(tmp_path_factory):
+    cache = tmp_path_factory.mktemp("beds")
+    return cache, prepare_bed(BedSpec(**SMALL), cache_dir=cache)
+
+
+def test_bed_is_struck_off_at_depth_and_packed_like_sand(flat_bed):
+    _, bed = flat_bed
+    top = bed.pos[:, 2] + bed.radius
+    assert top.max() <= SMALL["depth"] + 1e-6
+    assert top.max() > SMALL["depth"] - 2 * SMALL["radius"]  # filled up to the blade
+    assert bed.info["n_struck_off"] > 0
+    assert 0.40 < bed.info["packing_overall"] < 0.64  # loose; walls of a tiny box loosen it
+    assert bed.info["settle_strike"]["quiet"]
+    assert not bed.info["slope_failed"]
+    assert np.all(bed.pos[:, 0] > 0) and np.all(bed.pos[:, 0] < SMALL["box"][0])
+
+
+def test_second_call_loads_the_identical_bed_from_cache(flat_bed):
+    cache, bed = flat_bed
+    again = prepare_bed(BedSpec(**SMALL), cache_dir=cache)
+    assert np.array_equal(again.pos, bed.pos) and np.array_equal(again.radius, bed.radius)
+    assert again.info == bed.info
+
+
+def test_key_changes_with_everything_that_changes_the_bed():
+    base = BedSpec(**SMALL)
+    variants = [BedSpec(**{**SMALL, "seed": 4}), BedSpec(**{**SMALL, "radius": 0.0035}),
+                BedSpec(**SMALL, soil="regolith"), BedSpec(**SMALL, slope_deg=10.0),
+                BedSpec(**SMALL, gravity="moon"), BedSpec(**SMALL, young_scale=0.1),
+                BedSpec(**SMALL, rolling_friction=0.3), BedSpec(**SMALL, polydispersity=0.0)]
+    keys = {v.key() for v in variants}
+    assert base.key() not in keys and len(keys) == len(variants)
+
+
+def test_code_version_is_part_of_the_key(monkeypatch):
+    import sinkenv.beds as beds
+
+    k = BedSpec(**SMALL).key()
+    monkeypatch.setattr(beds, "CODE_VERSION", "another-version")
+    assert BedSpec(**SMALL).key() != k
+
+
+def test_truncated_cache_is_detected_and_rebuilt(flat_bed):
+    cache, bed = flat_bed
+    path = cache_path(BedSpec(**SMALL), cache)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    with pytest.warns(UserWarning, match="unreadable"):
+        again = prepare_bed(BedSpec(**SMALL), cache_dir=cache)
+    assert np.array_equal(again.pos, bed.pos)  # rebuilt deterministically
+    assert path.read_bytes() == data
+
+
+def test_cache_of_another_spec_is_not_trusted(flat_bed, tmp_path):
+    cache, _ = flat_bed
+    other = BedSpec(**{**SMALL, "seed": 9})
+    # a valid file of the base spec, copied to where the other spec's bed would be
+    cache_path(other, tmp_path).write_bytes(cache_path(BedSpec(**SMALL), cache).read_bytes())
+    with pytest.warns(UserWarning, match="does not match"):
+        bed = prepare_bed(other, cache_dir=tmp_path)
+    assert bed.spec == other
+
+
+def test_slope_beyond_the_repose_angle_is_reported_as_a_failure(flat_bed):
+    steep = build_bed(BedSpec(**SMALL, slope_deg=60.0))
+    assert steep.info["slope_failed"] and steep.info["runout_diameters"] > 2.0
+    gentle = build_bed(BedSpec(**SMALL, slope_deg=10.0))
+    assert not gentle.info["slope_failed"]
+
+
+def _prepare(cache):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        return prepare_bed(BedSpec(**{**SMALL, "seed": 11}), cache_dir=cache).pos.sum()
+
+
+def test_concurrent_workers_prepare_one_valid_bed(tmp_path):
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(2) as pool:
+        sums = pool.map(_prepare, [tmp_path, tmp_path])
+    assert sums[0] == sums[1]
+    assert len(list(tmp_path.glob("*.npz"))) == 1
+
+
+@pytest.mark.parametrize("kw,name", [(dict(radius=-1.0), "radius"), (dict(slope_deg=75.0), "slope_deg"),
+                                      (dict(soil="clay"), "clay"), (dict(gravity="pluto"), "gravity")])
+def test_bad_spec_names_the_parameter(kw, name):
+    with pytest.raises(ValueError, match=name):
+        BedSpec(**kw)
