@@ -40,6 +40,7 @@ from sinkenv.dem.bed import lattice_bed, packing_fraction, settle
 from sinkenv.dem.engine import DEMEngine, slope_gravity
 from sinkenv.dem.materials import load_material
 from sinkenv.io import write_bytes_atomic
+from sinkenv.soils import soil_material
 from sinkenv.validation import check_range
 
 #: run-out (in particle diameters) of the surface layer beyond which a tilted bed has failed
@@ -95,7 +96,8 @@ class BedSpec:
         object.__setattr__(self, "box", (float(self.box[0]), float(self.box[1])))
 
     def material(self):
-        mat = load_material(self.soil)
+        """The soil's material at this particle size (mu_r recalibrated, see :mod:`sinkenv.soils`)."""
+        mat = soil_material(self.soil, self.radius)
         if self.rolling_friction is not None:
             mat = mat.replace(rolling_friction=self.rolling_friction)
         return mat.scaled_young(self.young_scale) if self.young_scale != 1.0 else mat

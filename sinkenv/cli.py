@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -49,6 +50,45 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_repose(args: argparse.Namespace) -> int:
+    import numba
+
+    from sinkenv.io import write_json_atomic
+    from sinkenv.repose import calibrate_rolling_friction, repose_angle
+    from sinkenv.validation import check_range
+
+    radius = 1e-3 * check_range("--radius-mm", args.radius_mm, 0.5, 20.0, "mm")
+    if args.calibrate:
+        from sinkenv.soils import calibration_path, calibration_key
+
+        out = calibrate_rolling_friction(args.soil, radius, seeds=tuple(args.seeds))
+        out.update({"command": " ".join(["sinkenv", *sys.argv[1:]]),
+                    "numba_threads": numba.get_num_threads(), "sinkenv_version": __import__("sinkenv").__version__})
+        path = args.calibration_file or calibration_path()
+        table = json.loads(path.read_text()) if path.is_file() else {"entries": {}}
+        table["entries"][calibration_key(args.soil, radius)] = out
+        write_json_atomic(path, table)
+        print(f"{args.soil}: mu_r = {out['rolling_friction']:.4f} gives {out['angle_deg']:.2f} deg "
+              f"(target {out['target_deg']:.0f}); wrote {path}")
+        return 0
+    res = repose_angle(args.soil, radius, tuple(args.seeds), rolling_friction=args.rolling_friction,
+                       progress=not args.quiet, tube_radius_factor=args.tube_radius_factor,
+                       fill_ratio=args.fill_ratio)
+    print(f"{res['soil']}: angle of repose {res['angle_deg']:.2f} deg (target {res['target_deg']:.0f}; "
+          f"lifting cylinder, {res['n_particles']} particles of {res['particle_radius_mm']:g} mm radius, "
+          f"mu_r = {res['rolling_friction']:.3g}, {res['wall_s']:.1f} s)")
+    runs = res.pop("runs")
+    if args.json:
+        write_json_atomic(args.json, res)
+        print(f"wrote {args.json}")
+    if args.plot:
+        from sinkenv.plots import plot_heap_profile
+
+        plot_heap_profile(runs, args.plot, target_deg=res["target_deg"])
+        print(f"wrote {args.plot}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="sinkenv", description="Sinkage of the SCAR-E gripper foot in granular soil.")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -65,6 +105,22 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--plot", type=Path, default=None)
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     b.set_defaults(func=_cmd_bench)
+
+    rp = sub.add_parser("repose", help="angle of repose by the lifting-cylinder test")
+    rp.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")
+    rp.add_argument("--radius-mm", type=float, default=4.0, help="particle radius (the bench's)")
+    rp.add_argument("--seeds", type=lambda t: [int(x) for x in t.split(",")], default=[0],
+                    help="comma-separated seeds; the angle is their mean")
+    rp.add_argument("--rolling-friction", type=float, default=None, help="override mu_r")
+    rp.add_argument("--tube-radius-factor", type=float, default=15.0, help="tube radius / particle radius")
+    rp.add_argument("--fill-ratio", type=float, default=3.0, help="fill height / tube radius")
+    rp.add_argument("--calibrate", action="store_true",
+                    help="fit mu_r to the published angle and record it in models/repose_calibration.json")
+    rp.add_argument("--calibration-file", type=Path, default=None)
+    rp.add_argument("--json", type=Path, default=None)
+    rp.add_argument("--plot", type=Path, default=None)
+    rp.add_argument("--quiet", action="store_true")
+    rp.set_defaults(func=_cmd_repose)
 
     r = sub.add_parser("render", help="offscreen PNG of the gripper in its resting pose")
     r.add_argument("--out", type=Path, required=True)

@@ -36,3 +36,29 @@ def plot_load_sinkage(cases: list[dict], path: str | Path, title: str = "") -> P
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def plot_heap_profile(results: list, path: str | Path, target_deg: float | None = None) -> Path:
+    """Heap surface profiles of repose tests (``ReposeResult`` with ``profile``) and their fits."""
+    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    for r in results:
+        p = r.profile
+        rho_mm, z_mm = 1e3 * p["rho"], 1e3 * p["surface"]
+        line = ax.plot(rho_mm, z_mm, ".", ms=4, label=f"{r.soil}: surface (mean of sectors)")[0]
+        slope, icpt = p["fit"]
+        x = rho_mm[p["fitted"]]
+        ax.plot(x, 1e3 * (icpt + slope * x / 1e3), "-", color=line.get_color(),
+                label=f"{r.soil}: fit {r.angle_deg:.1f} deg")
+    if target_deg is not None:
+        ax.plot([], [], " ", label=f"published angle {target_deg:.0f} deg")
+    ax.set_xlabel("distance from the heap axis [mm]")
+    ax.set_ylabel("surface height [mm]")
+    ax.set_title("Lifting-cylinder heaps")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 from tqdm import tqdm
@@ -43,9 +43,11 @@ class ReposeResult:
     heap_height: float
     wall_s: float
     sim_time_s: float
+    profile: dict = field(default=None, repr=False, compare=False)
 
     def as_dict(self) -> dict:
         d = asdict(self)
+        d.pop("profile")
         d["particle_radius_mm"] = 1e3 * d.pop("particle_radius")
         d["heap_height_mm"] = 1e3 * d.pop("heap_height")
         return d
@@ -83,36 +85,51 @@ def _fill(rc: float, height: float, radius: float, poly: float, rng) -> tuple[np
     return p, rad
 
 
-def heap_angle(pos: np.ndarray, radius: np.ndarray, cx: float, cy: float,
-               n_sectors: int = 8) -> tuple[float, float, float]:
-    """(mean angle deg, std over azimuthal sectors deg, heap height m) of a conical heap."""
+def heap_profile(pos: np.ndarray, radius: np.ndarray, cx: float, cy: float,
+                 n_sectors: int = 8) -> dict:
+    """Surface of a conical heap and its flank angle.
+
+    The surface height in each azimuthal sector and radial bin (width one mean diameter) is
+    the highest sphere top there; the sector profiles are averaged bin by bin, and a straight
+    line is fitted to the mean profile where it lies between 20 % and 80 % of the heap height
+    ``H`` (the 90th percentile of sphere tops within 4 radii of the axis). The angle is
+    ``atan(-slope)``; ``angle_std_deg`` is the spread of the same fit over single sectors.
+    """
     rho = np.hypot(pos[:, 0] - cx, pos[:, 1] - cy)
     top = pos[:, 2] + radius
-    h = float(np.quantile(top[rho < 4 * radius.mean()], 0.9)) if np.any(rho < 4 * radius.mean()) else float(top.max())
-    width = 2.0 * float(radius.mean())
+    rm = float(radius.mean())
+    core = rho < 4 * rm
+    h = float(np.quantile(top[core], 0.9)) if core.any() else float(top.max())
+    width = 2.0 * rm
+    nb = int(rho.max() / width) + 1
     phi = np.arctan2(pos[:, 1] - cy, pos[:, 0] - cx)
     sector = ((phi + np.pi) / (2 * np.pi) * n_sectors).astype(int) % n_sectors
-    angles = []
-    for s in range(n_sectors):
-        sel = sector == s
-        bins = (rho[sel] / width).astype(int)
-        if bins.size == 0:
-            continue
-        surf = np.full(bins.max() + 1, -np.inf)
-        np.maximum.at(surf, bins, top[sel])
-        centres = (np.arange(surf.size) + 0.5) * width
-        ok = np.isfinite(surf) & (surf > 0.2 * h) & (surf < 0.8 * h)
-        if ok.sum() >= 3:
-            slope = np.polyfit(centres[ok], surf[ok], 1)[0]
-            angles.append(math.degrees(math.atan(max(-slope, 0.0))))
-    if not angles:
+    surf = np.full((n_sectors, nb), np.nan)
+    flat = np.full(n_sectors * nb, -np.inf)
+    np.maximum.at(flat, sector * nb + (rho / width).astype(int), top)
+    surf = np.where(np.isfinite(flat), flat, np.nan).reshape(n_sectors, nb)
+    centres = (np.arange(nb) + 0.5) * width
+
+    def fit(z):
+        ok = np.isfinite(z) & (z > 0.2 * h) & (z < 0.8 * h)
+        if ok.sum() < 3:
+            return None
+        slope, icpt = np.polyfit(centres[ok], z[ok], 1)
+        return math.degrees(math.atan(max(-slope, 0.0))), slope, icpt, ok
+
+    counts = np.isfinite(surf).sum(axis=0)
+    mean = np.where(counts > 0, np.nansum(surf, axis=0) / np.maximum(counts, 1), np.nan)
+    main = fit(mean)
+    if main is None:
         raise RuntimeError("no heap flank found: the heap is too flat or too small to measure")
-    return float(np.mean(angles)), float(np.std(angles)), h
+    per_sector = [f[0] for f in (fit(z) for z in surf) if f is not None]
+    return {"angle_deg": main[0], "angle_std_deg": float(np.std(per_sector)) if per_sector else float("nan"),
+            "height": h, "rho": centres, "surface": mean, "fit": (main[1], main[2]), "fitted": main[3]}
 
 
 def lifting_cylinder(soil: str | Material = "toyoura", radius: float = 0.004,
                      polydispersity: float = 0.1, tube_radius_factor: float = 15.0,
-                     fill_ratio: float = 2.0, lift_speed: float = 0.05,
+                     fill_ratio: float = 3.0, lift_speed: float = 0.05,
                      rolling_friction: float | None = None, young_scale: float = 1.0,
                      seed: int = 0, progress: bool = True) -> ReposeResult:
     """Run the lifting-cylinder test and measure the heap's angle of repose.
@@ -124,6 +141,8 @@ def lifting_cylinder(soil: str | Material = "toyoura", radius: float = 0.004,
     check_range("radius", radius, 2e-4, 0.02, "m")
     check_range("polydispersity", polydispersity, 0.0, 0.5)
     check_range("lift_speed", lift_speed, 1e-3, 1.0, "m/s")
+    check_range("tube_radius_factor", tube_radius_factor, 4.0, 100.0)
+    check_range("fill_ratio", fill_ratio, 0.5, 10.0)
     check_range("young_scale", young_scale, 1e-4, 1.0)
     wall = time.perf_counter()
     mat = load_material(soil) if isinstance(soil, str) else soil
@@ -174,7 +193,70 @@ def lifting_cylinder(soil: str | Material = "toyoura", radius: float = 0.004,
     # 3. the heap settles (tube gone)
     settle(eng, t_max=3.0)
     inside = (eng.pos[:, 0] > 0) & (eng.pos[:, 0] < L)
-    angle, std, h = heap_angle(eng.pos[inside], eng.radius[inside], cx, cy)
+    prof = heap_profile(eng.pos[inside], eng.radius[inside], cx, cy)
+    angle, std, h = prof["angle_deg"], prof["angle_std_deg"], prof["height"]
     return ReposeResult(soil=mat.name, angle_deg=angle, angle_std_deg=std, particle_radius=radius,
                         n_particles=eng.n, rolling_friction=mat.rolling_friction, young=mat.young,
-                        heap_height=h, wall_s=time.perf_counter() - wall, sim_time_s=eng.time)
+                        heap_height=h, wall_s=time.perf_counter() - wall, sim_time_s=eng.time,
+                        profile=prof)
+
+
+def target_angle(soil: str) -> float:
+    """The published angle of repose of ``soil`` (materials.csv), deg."""
+    return float(load_material(soil).angle_of_repose_deg)
+
+
+def repose_angle(soil: str, radius: float = 0.004, seeds: tuple[int, ...] = (0,),
+                 rolling_friction: float | None = None, progress: bool = True, **kw) -> dict:
+    """Mean lifting-cylinder angle over ``seeds`` at the calibrated (or given) mu_r."""
+    from sinkenv.soils import soil_material
+
+    mat = soil_material(soil, radius)
+    if rolling_friction is not None:
+        mat = mat.replace(rolling_friction=rolling_friction)
+    runs = [lifting_cylinder(mat, radius=radius, seed=s, progress=progress, **kw) for s in seeds]
+    angles = [r.angle_deg for r in runs]
+    return {"soil": soil, "angle_deg": float(np.mean(angles)), "angles_deg": angles,
+            "target_deg": target_angle(soil), "rolling_friction": mat.rolling_friction,
+            "particle_radius_mm": 1e3 * radius, "n_particles": runs[0].n_particles,
+            "wall_s": float(sum(r.wall_s for r in runs)), "runs": runs}
+
+
+def calibrate_rolling_friction(soil: str, radius: float = 0.004, lo: float = 0.1, hi: float = 1.0,
+                               tol_deg: float = 0.75, max_evals: int = 7,
+                               seeds: tuple[int, ...] = (0, 1), progress: bool = True) -> dict:
+    """Fit mu_r so the mean repose angle over ``seeds`` matches the published angle.
+
+    Regula falsi on ``angle(mu_r) - target`` inside ``[lo, hi]`` (the angle rises with mu_r,
+    then saturates); stops within ``tol_deg`` or after ``max_evals`` evaluations, returning
+    the evaluated point closest to the target. Only the angle of repose is used.
+    """
+    target = target_angle(soil)
+    evals: list[tuple[float, float]] = []
+
+    def f(mur: float) -> float:
+        a = repose_angle(soil, radius, seeds, rolling_friction=mur, progress=progress)["angle_deg"]
+        evals.append((mur, a))
+        if progress:
+            print(f"  mu_r = {mur:.4f}: {a:.2f} deg (target {target:.1f})", flush=True)
+        return a - target
+
+    flo, fhi = f(lo), f(hi)
+    if flo > 0 or fhi < 0:
+        raise RuntimeError(f"{soil}: target {target} deg not bracketed by mu_r in [{lo}, {hi}] "
+                           f"(angles {flo + target:.1f}, {fhi + target:.1f})")
+    while len(evals) < max_evals:
+        mid = lo + (hi - lo) * (-flo) / (fhi - flo)
+        mid = min(max(mid, lo + 0.1 * (hi - lo)), hi - 0.1 * (hi - lo))  # keep away from the ends
+        fm = f(mid)
+        if abs(fm) <= tol_deg:
+            break
+        if fm < 0:
+            lo, flo = mid, fm
+        else:
+            hi, fhi = mid, fm
+    best = min(evals, key=lambda e: abs(e[1] - target))
+    return {"soil": soil, "radius_mm": 1e3 * radius, "rolling_friction": best[0],
+            "angle_deg": best[1], "target_deg": target, "seeds": list(seeds),
+            "published_rolling_friction": float(load_material(soil).rolling_friction),
+            "evaluations": [{"rolling_friction": m, "angle_deg": a} for m, a in evals]}

@@ -60,3 +60,14 @@ def test_render_writes_an_image_of_the_gripper(tmp_path):
     white = (img > 0.85).all(axis=-1)
     assert 0.002 < white.mean() < 0.3
     assert img.std() > 0.05
+
+
+def test_repose_command_prints_and_writes_json(tmp_path, capsys):
+    out, png = tmp_path / "repose.json", tmp_path / "heap.png"
+    assert main(["repose", "--soil", "regolith", "--tube-radius-factor", "6", "--fill-ratio", "1.5",
+                 "--json", str(out), "--plot", str(png), "--quiet"]) == 0
+    assert "angle of repose" in capsys.readouterr().out
+    d = json.loads(out.read_text())
+    assert d["soil"] == "regolith" and d["particle_radius_mm"] == 4.0
+    assert 0.0 < d["angle_deg"] < 60.0 and d["wall_s"] > 0.0
+    assert png.read_bytes()[:4] == b"\x89PNG"

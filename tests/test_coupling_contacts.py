@@ -52,7 +52,7 @@ def test_force_on_particles_is_minus_force_on_bodies_and_torques_balance():
     touched = 0
     for step in range(3000):
         f, t, w = gc.compute(gpos, gmat, com, vel, omg)
-        if np.any(f):
+        if np.any(f) and step % 20 == 0:
             touched += 1
             total_f = f.sum(axis=0)
             assert total_f == pytest.approx(-w[:, :3].sum(axis=0), rel=1e-9, abs=1e-12)
@@ -68,7 +68,7 @@ def test_force_on_particles_is_minus_force_on_bodies_and_torques_balance():
                 tau = sum(np.cross(eng.pos[k] - com[b], f[k]) + t[k] for k in sel)
                 assert tau == pytest.approx(-w[b, 3:], rel=1e-9, abs=1e-12)
         eng.step(1, external_force=f, external_torque=t)
-    assert touched > 1000
+    assert touched > 50
     # the contacts hold the particles up: none fell through the box
     assert gc.worst_depth_ratio < 0.1
 

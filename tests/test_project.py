@@ -27,3 +27,11 @@ def test_packaged_reference_matches_shared_reference():
         pytest.skip("no ../shared/reference beside this checkout")
     for f in shared.glob("*.csv"):
         assert (ROOT / "sinkenv" / "data" / f.name).read_text() == f.read_text(), f.name
+
+
+def test_every_subpackage_is_installed():
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "sinkenv").rglob("__init__.py")}
+    assert found <= listed, f"not installed by pip: {sorted(found - listed)}"

@@ -1,0 +1,1 @@
+"""Trained and calibrated artefacts, installed as ``sinkenv.models`` (see README.md here)."""

@@ -1,0 +1,49 @@
+"""Angle of repose by the lifting-cylinder test, at the bench's particle size."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sinkenv.repose import heap_profile, lifting_cylinder, repose_angle, target_angle
+
+BENCH_RADIUS = 0.004
+
+
+def test_heap_profile_recovers_the_angle_of_a_synthetic_cone():
+    rng = np.random.default_rng(0)
+    r = 0.004
+    angle = 31.0
+    base = 0.15
+    h = base * math.tan(math.radians(angle))
+    pts = []
+    for _ in range(20000):  # spheres filling a cone, tops on its surface
+        rho, phi = base * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
+        z_top = h - rho * math.tan(math.radians(angle))
+        z = rng.uniform(r, max(z_top - r, r)) if rng.uniform() < 0.7 else max(z_top - r, r)
+        pts.append((0.2 + rho * math.cos(phi), 0.2 + rho * math.sin(phi), z))
+    pos = np.array(pts)
+    prof = heap_profile(pos, np.full(len(pos), r), 0.2, 0.2)
+    assert prof["angle_deg"] == pytest.approx(angle, abs=1.5)
+    assert prof["height"] == pytest.approx(h, rel=0.1)
+
+
+@pytest.mark.parametrize("soil", ["toyoura", "regolith"])
+def test_repose_angle_within_2_degrees_at_the_bench_particle_size(soil):
+    res = repose_angle(soil, BENCH_RADIUS, seeds=(0,), progress=False)
+    assert res["n_particles"] > 1500
+    assert abs(res["angle_deg"] - target_angle(soil)) <= 2.0, res["angles_deg"]
+
+
+def test_more_rolling_friction_makes_a_steeper_heap():
+    kw = dict(radius=BENCH_RADIUS, tube_radius_factor=10, fill_ratio=2.0, progress=False)
+    low = lifting_cylinder("toyoura", rolling_friction=0.05, **kw).angle_deg
+    high = lifting_cylinder("toyoura", rolling_friction=0.6, **kw).angle_deg
+    assert high > low + 8.0
+
+
+@pytest.mark.parametrize("kw,name", [(dict(radius=-0.001), "radius"), (dict(lift_speed=5.0), "lift_speed"),
+                                      (dict(rolling_friction=float("nan")), "rolling_friction")])
+def test_bad_arguments_name_the_parameter(kw, name):
+    with pytest.raises(ValueError, match=name):
+        lifting_cylinder("toyoura", **kw)
