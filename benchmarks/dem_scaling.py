@@ -10,7 +10,9 @@ laterally by sqrt(N / 30000) so the depth stays ~0.1 m). Settled beds are cached
 positions only (no contact histories), each bed is briefly re-settled before timing.
 Reports particle-steps/s (N x steps / wall time, dt = 0.2 Rayleigh time) for each numba
 thread count, neighbour-list rebuilds during the timing, and bytes of engine arrays per
-particle. Reference: LIGGGHTS 3.8 on 2 MPI ranks ~9e6 particle-steps/s; target 1.35e7.
+particle. Head-to-head against LIGGGHTS 3.8 (same bed, same law, same dt):
+benchmarks/dem_vs_liggghts.py (LIGGGHTS 2 ranks ~1.0e7 particle-steps/s on an idle
+machine with hertz/history/epsd; target sinkenv >= 1.5x that on 2 threads).
 """
 from __future__ import annotations
 

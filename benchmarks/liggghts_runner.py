@@ -228,7 +228,7 @@ def _model_string(rolling):
     return PAIR_MODEL.format(rolling=rolling)
 
 
-def _material_block(material, rolling):
+def _material_block(material, rolling, rolling_damping=None):
     m = {k: (float(v) if isinstance(v, (int, float, np.floating)) else v)
          for k, v in material.items()}
     out = [
@@ -239,10 +239,12 @@ def _material_block(material, rolling):
         f"fix m5 all property/global coefficientRollingFriction peratomtypepair 1 "
         f"{m['rolling_friction']:.17g}",
     ]
-    if rolling == "epsd":
+    if rolling in ("epsd", "epsd3"):
         # epsd (not epsd2) also needs the rolling viscous damping ratio eta_r
+        eta = (float(rolling_damping) if rolling_damping is not None
+               else m.get("rolling_viscous_damping", 0.3))
         out.append("fix m6 all property/global coefficientRollingViscousDamping "
-                   f"peratomtypepair 1 {m.get('rolling_viscous_damping', 0.3):.17g}")
+                   f"peratomtypepair 1 {eta:.17g}")
     return out
 
 
@@ -253,7 +255,7 @@ def _data_ref(data_file, input_file):
     return d.name if d.parent == i.parent else str(d)
 
 
-def _common_head(data_ref, material, dt, box, rolling, skin, radius):
+def _common_head(data_ref, material, dt, box, rolling, skin, radius, rolling_damping=None):
     lx, ly, lz = (float(v) for v in box)
     model = _model_string(rolling)
     lines = [
@@ -269,7 +271,7 @@ def _common_head(data_ref, material, dt, box, rolling, skin, radius):
         f"read_data {data_ref}",
         f"neighbor {skin:.17g} bin",
         "neigh_modify delay 0",
-        *_material_block(material, rolling),
+        *_material_block(material, rolling, rolling_damping),
         f"pair_style gran {model}",
         "pair_coeff * *",
         f"fix wz0 all wall/gran {model} primitive type 1 zplane 0.0",
@@ -289,8 +291,11 @@ def _common_head(data_ref, material, dt, box, rolling, skin, radius):
 
 def write_input(path, data_file, material, dt, nsteps, box, nprocs=2,
                 rolling=DEFAULT_ROLLING, skin=None, radius=RADIUS,
-                thermo_every=None):
+                thermo_every=None, rolling_damping=None):
     """Write the timing input script; returns the ``pair_style`` string.
+
+    ``rolling_damping``: eta_r written as ``coefficientRollingViscousDamping`` for
+    ``rolling='epsd'`` (default: ``material['rolling_viscous_damping']``, else 0.3).
 
     ``nprocs`` is only recorded in a comment (the rank count is chosen by
     mpirun); LIGGGHTS decomposes the box itself (``processors * * 1``).
@@ -300,7 +305,7 @@ def write_input(path, data_file, material, dt, nsteps, box, nprocs=2,
     if thermo_every is None:
         thermo_every = max(int(nsteps), 1)   # sparse: first + last step only
     lines = _common_head(_data_ref(data_file, path), material, dt, box, rolling,
-                         skin, radius)
+                         skin, radius, rolling_damping)
     lines.insert(1, f"# intended for {nprocs} MPI rank(s)")
     lines += [
         f"thermo {int(thermo_every)}",
@@ -335,14 +340,15 @@ def parse_log(text):
 
 def run_liggghts(positions, radii, material, dt, nsteps, box, nprocs=2,
                  workdir=None, rolling=DEFAULT_ROLLING, skin=None, timeout=None,
-                 keep=False):
+                 keep=False, rolling_damping=None):
     """Run LIGGGHTS on the given particles and return timing figures.
 
     material: dict with density, youngs_modulus, poisson, restitution,
     friction, rolling_friction (+ rolling_viscous_damping for rolling='epsd'),
     see TOYOURA.  box = (Lx, Ly, Lz): floor z = 0 and four side walls at
     x = 0, Lx, y = 0, Ly; open top (atoms above Lz would be lost).
-    rolling: 'epsd2' (default), 'epsd', 'cdt' or 'none'.  skin defaults to
+    rolling: 'epsd2' (default), 'epsd', 'cdt' or 'none'; rolling_damping: eta_r
+    for 'epsd' (default material['rolling_viscous_damping']).  skin defaults to
     0.15 * max radius.  workdir: kept if given, else a temp dir (removed).
 
     Returns dict with wall_s (LIGGGHTS 'Loop time', i.e. the run loop only,
@@ -367,7 +373,8 @@ def run_liggghts(positions, radii, material, dt, nsteps, box, nprocs=2,
         write_data_file(data, pos, rad, material["density"], box)
         pair = write_input(inp, data, material, dt, nsteps, box, nprocs,
                            rolling=rolling, skin=skin,
-                           radius=float(np.max(rad)) if len(rad) else RADIUS)
+                           radius=float(np.max(rad)) if len(rad) else RADIUS,
+                           rolling_damping=rolling_damping)
         idle_before = idle_cores(0.5)
         load_before = os.getloadavg()[0]
         text = _execute(inp, nprocs, workdir, timeout=timeout)
@@ -391,6 +398,9 @@ def run_liggghts(positions, radii, material, dt, nsteps, box, nprocs=2,
         "loadavg_1min": (load_before, load_after),
         "idle_cores_before": idle_before,
         "whitelist_warning": "not located in any whitelist" in text,
+        "rolling_damping": (None if rolling not in ("epsd", "epsd3") else
+                            float(rolling_damping) if rolling_damping is not None
+                            else float(material.get("rolling_viscous_damping", 0.3))),
     }
     return out
 

@@ -137,7 +137,7 @@ def test_tangential_spring_then_coulomb_cap():
 def test_rolling_spring_then_cap():
     mat = load_material("toyoura")
     delta, w = 1e-4, 80.0
-    eng = pair(mat, delta, rolling_damping=0.0)  # pure EPSD2 spring
+    eng = pair(mat, delta, rolling_damping=0.0)  # undamped EPSD spring
     eng.omega[0, 2] = w  # counter-rotation: pure rolling, no sliding at the contact
     eng.omega[1, 2] = -w
     r_eff = R / 2

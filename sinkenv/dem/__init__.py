@@ -1,4 +1,8 @@
-"""numba Discrete Element Method engine for the sand bed (Hertz-Mindlin + EPSD2 rolling).
+"""numba Discrete Element Method engine for the sand bed (Hertz-Mindlin + EPSD rolling).
+
+The contact law is LIGGGHTS ``hertz tangential history rolling_friction epsd`` (Ai et
+al. 2011 Type C rolling: k_r = 2.25 k_n mu_r^2 R*^2, viscous dashpot eta_r), with
+Fn >= 0 clipped; see :mod:`sinkenv.dem.contact`.
 
 Public API: :class:`DEMEngine`, :class:`DEMBlowUpError`, :class:`Material`,
 :func:`load_material`, :func:`slope_gravity`, :func:`rayleigh_time`,

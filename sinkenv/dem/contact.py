@@ -1,4 +1,4 @@
-"""Contact laws of the DEM engine: Hertz-Mindlin (no slip) with an EPSD2 rolling spring.
+"""Contact laws of the DEM engine: Hertz-Mindlin (no slip) with EPSD (Type C) rolling.
 
 Each law is a small pure ``@njit`` function returning new values (forces and updated
 history) so that it can be read against its formula and tested on its own; the force
@@ -9,8 +9,12 @@ the centre of i towards the contact (towards j, or towards the wall); ``delta`` 
 overlap; ``v`` is the velocity of i's contact point relative to j's, so ``vn = v . n`` > 0
 while approaching; the returned forces/torques act on i (j receives the opposite force).
 
+The rolling law is that of LIGGGHTS ``rolling_friction epsd`` (Ai et al. 2011 Type C:
+k_r = 2.25 k_n mu_r^2 R*^2 and a viscous dashpot eta_r below the cap), not ``epsd2``
+(which uses k_r = k_t R*^2 and has no dashpot).
+
 References: LIGGGHTS-PUBLIC 3.8 ``normal_model_hertz.h``, ``tangential_model_history.h``,
-``rolling_model_epsd2.h``; EDEM 2.x theory reference (Hertz-Mindlin no slip);
+``rolling_model_epsd.h``; EDEM 2.x theory reference (Hertz-Mindlin no slip);
 Tsuji, Tanaka & Ishida 1992 (Powder Technol. 71, damping ~ delta^1/4);
 Di Renzo & Di Maio 2004 (Chem. Eng. Sci. 59, Mindlin tangential stiffness);
 Ai, Chen, Rotter & Ooi 2011 (Powder Technol. 206, rolling model Type C, EPSD);
@@ -187,18 +191,22 @@ def mindlin_tangential(kt, gamma_t, fmax, nx, ny, nz, vtx, vty, vtz, hx, hy, hz,
 
 
 @njit(**FAST)
-def epsd2_rolling(kr, c_r, mmax, nx, ny, nz, wx, wy, wz, mx, my, mz, dt):
-    """Elastic-plastic spring-dashpot rolling resistance (Type C) with EPSD2 stiffness.
+def epsd_rolling(kr, c_r, mmax, nx, ny, nz, wx, wy, wz, mx, my, mz, dt):
+    """Elastic-plastic spring-dashpot rolling resistance (EPSD, Ai et al. 2011 Type C).
 
     w = omega_i - omega_j (omega_i for a wall) with its twisting part (along n) removed.
     History M (rolling torque on i): projected onto the current tangent plane, then
-    M -= kr w dt with kr = 2.25 kn mu_r^2 R*^2 (LIGGGHTS ``rolling_model_epsd2.h``,
-    Wensrich & Katterfeld 2012; kn = 4/3 E* sqrt(R* delta) the secant Hertz stiffness).
+    M -= kr w dt with kr = 2.25 kn mu_r^2 R*^2 (LIGGGHTS ``rolling_model_epsd.h``,
+    Ai et al. 2011, Wensrich & Katterfeld 2012; kn = 4/3 E* sqrt(R* delta) the secant
+    Hertz stiffness).
     Full mobilisation: |M| <= mmax = mu_r R* Fn, M rescaled onto the cap.
     Dashpot (Ai et al. 2011 Type C, with their f = 0 in full mobilisation, i.e. no
     dashpot while at the cap): M_d = -c_r w, c_r = 2 eta_r sqrt(I_r kr), I_r =
-    1/(1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2)) (I + m r^2 for a wall). eta_r = 0 is
-    exactly LIGGGHTS epsd2, which has no rolling dashpot. The total is kept <= mmax.
+    1/(1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2)) (I + m r^2 for a wall), as LIGGGHTS
+    epsd with ``coefficientRollingViscousDamping`` = eta_r. Differences to LIGGGHTS
+    epsd: the history is projected onto the tangent plane, and the total (spring +
+    dashpot) is also kept <= mmax. eta_r = 0 gives the undamped EPSD spring (still
+    k_r = 2.25 kn mu_r^2 R*^2, not the epsd2 k_r = kt R*^2).
     Returns (Mx, My, Mz, hist_x, hist_y, hist_z): torque on i and the new history."""
     wn = wx * nx + wy * ny + wz * nz
     wx -= wn * nx
@@ -233,7 +241,7 @@ def epsd2_rolling(kr, c_r, mmax, nx, ny, nz, wx, wy, wz, mx, my, mz, dt):
 def contact_force(e_eff, g_eff, cn, ct, mu, mu_r, cr, r_eff, sqrt_m, sqrt_ir, delta,
                   nx, ny, nz, vx, vy, vz, wx, wy, wz,
                   htx, hty, htz, hrx, hry, hrz, dt):
-    """Compose Hertz + Mindlin + EPSD2/Type C for one contact (pair or wall).
+    """Compose Hertz + Mindlin + EPSD (Type C) rolling for one contact (pair or wall).
 
     Inputs per contact: R* (``r_eff``), sqrt(m*) (``sqrt_m``), sqrt(I_r) (``sqrt_ir``).
     With sqrt_rd = sqrt(R* delta) and s4 = sqrt(sqrt_rd) the coefficients are
@@ -260,7 +268,7 @@ def contact_force(e_eff, g_eff, cn, ct, mu, mu_r, cr, r_eff, sqrt_m, sqrt_ir, de
         kt, ct * q, mu * fn, nx, ny, nz, vtx, vty, vtz, htx, hty, htz, dt)
     kr = 2.25 * kn * mu_r * mu_r * r_eff * r_eff
     c_r = cr * r_eff * sqrt_ir * s4
-    mx, my, mz, hrx, hry, hrz = epsd2_rolling(
+    mx, my, mz, hrx, hry, hrz = epsd_rolling(
         kr, c_r, mu_r * r_eff * fn, nx, ny, nz, wx, wy, wz, hrx, hry, hrz, dt)
     return fn, ftx, fty, ftz, mx, my, mz, htx, hty, htz, hrx, hry, hrz
 

@@ -23,14 +23,15 @@ from .contact import (damping_beta_calibrated, damping_beta_edem, dashpot_consta
 from .errors import DEMBlowUpError
 from .forces import (N_PARAMS, N_WALLS, P_BETA, P_CN, P_CR, P_CT, P_DT, P_EEFF, P_ETAR, P_GEFF, P_GX, P_GY,
                      P_GZ, P_LX, P_LY, P_MU, P_MUR, P_WALLS, pair_forces, particle_update,
-                     pair_constants, run_steps)
+                     pair_constants, run_steps, within_skin,
+                     kinetic_energy_sum, fastest, all_finite)
 from .materials import Material, load_material
 from .neighbors import (N_CHUNKS, build_pairs, carry_history, cell_keys, chunk_bounds,
                         grid_for, transpose_pairs)
 from .timestep import DT_SAFETY, check_dt, rayleigh_time
 
 #: Default Type C rolling viscous damping ratio eta_r (Ai et al. 2011). Chosen here, not
-#: taken from a source: with eta_r = 0 (pure LIGGGHTS epsd2) the rocking of resting
+#: taken from a source: with eta_r = 0 (undamped EPSD spring) the rocking of resting
 #: particles on their rolling springs is undamped (pure rolling has no slip, so the
 #: tangential dashpot cannot act) and a 3000-particle bed still had 5-9 mm/s speeds
 #: after 2.5 s; with 0.3 it was below 0.5 mm/s after 0.6 s.
@@ -42,6 +43,19 @@ SERIAL_BELOW = 2000
 
 #: Allowed values of ``restitution_model``.
 RESTITUTION_MODELS = ("calibrated", "edem")
+
+
+def row_chunk_bounds(row_ptr, n_chunks: int = N_CHUNKS, per_particle: float = 0.25):
+    """[lo, hi) particle bounds of ``n_chunks`` contiguous chunks with about equal
+    pair-kernel work (row length + ``per_particle``), so that the statically scheduled
+    chunks of :func:`~sinkenv.dem.forces.pair_forces` are balanced between threads."""
+    n = row_ptr.size - 1
+    cost = row_ptr[1:] + per_particle * np.arange(1, n + 1)
+    edges = np.searchsorted(cost, np.linspace(0.0, cost[-1] if n else 0.0, n_chunks + 1),
+                            side="left")
+    edges[0], edges[-1] = 0, n
+    edges = np.maximum.accumulate(edges).astype(np.int64)
+    return edges[:-1].copy(), edges[1:].copy()
 
 
 def slope_gravity(theta_deg: float, g: float = 9.81) -> np.ndarray:
@@ -62,7 +76,7 @@ def _one_thread():
 
 
 class DEMEngine:
-    """Spheres with Hertz-Mindlin + EPSD2 rolling contacts in an open-top box.
+    """Spheres with Hertz-Mindlin + EPSD (Type C) rolling contacts in an open-top box.
 
     State (plain C-contiguous float64 numpy arrays, modify them *in place*): ``pos``,
     ``vel``, ``omega`` (N, 3); ``radius``, ``mass``, ``inertia`` (N,); after a step
@@ -77,7 +91,8 @@ class DEMEngine:
     no-attraction Hertz dashpot returns exactly the material's e) or "edem" (beta from
     ln e, literally as EDEM/LIGGGHTS; gives e_eff ~0.397 for e = 0.3 because of the
     Fn >= 0 clip); ``rolling_damping``: Type C rolling damping ratio eta_r (default
-    :data:`ROLLING_DAMPING` = 0.3; 0 = pure EPSD2 as LIGGGHTS ``epsd2``);
+    :data:`ROLLING_DAMPING` = 0.3, as LIGGGHTS ``rolling_friction epsd`` with
+    ``coefficientRollingViscousDamping`` = eta_r; 0 = undamped rolling spring);
     blow-up limits ``max_overlap_ratio`` (delta/r_min), ``max_speed`` (default
     0.05 r_min/dt: faster particles cross 5 % of a radius per step), ``ke_factor``;
     checks every ``check_every`` steps; re-sort every ``resort_every`` list rebuilds
@@ -164,6 +179,7 @@ class DEMEngine:
         self._disp = np.zeros(N_CHUNKS)
         self._wall_ov = np.zeros(N_CHUNKS)
         self._pair_ov = np.zeros(N_CHUNKS)
+        self._speed2 = np.zeros(N_CHUNKS)
         self._worst_overlap = 0.0
         self._ke_prev = None
         self._since_check = 0
@@ -214,8 +230,7 @@ class DEMEngine:
 
     def kinetic_energy(self) -> float:
         """Translational + rotational kinetic energy (J)."""
-        return float(0.5 * (self.mass @ np.einsum("ij,ij->i", self.vel, self.vel))
-                     + 0.5 * (self.inertia @ np.einsum("ij,ij->i", self.omega, self.omega)))
+        return float(kinetic_energy_sum(self.mass, self.inertia, self.vel, self.omega))
 
     def state_nbytes(self) -> int:
         """Bytes held in the engine's arrays (particle state, pair list, histories)."""
@@ -257,16 +272,18 @@ class DEMEngine:
         self._pair_i, self._pair_j, self._row_ptr = pair_i, pair_j, row_ptr
         self._col_ptr, self._col_pairs = col_ptr, col_pairs
         self._flag, self._ht, self._hr = flag, ht, hr
-        self._fout = np.zeros((npairs, 9))
+        self._jout = np.zeros((npairs, 6))
         self._plo, self._phi = chunk_bounds(npairs)
+        self._rlo, self._rhi = row_chunk_bounds(row_ptr)
         self._pconst = pair_constants(self.radius, self.mass, self.inertia, pair_i, pair_j,
                                       self._plo, self._phi)
         self._pos_build = self.pos.copy()
         self.n_builds += 1
 
     def _list_valid(self) -> bool:
-        d = self.pos - self._pos_build
-        return bool(np.max(np.einsum("ij,ij->i", d, d)) <= (0.5 * self.skin) ** 2)
+        """False if a particle moved more than skin/2 since the build (also after
+        in-place edits of ``pos``); O(N) numba loop, cheap enough for every step(1)."""
+        return within_skin(self.pos, self._pos_build, (0.5 * self.skin) ** 2)
 
     # ------------------------------------------------------------------ stepping
     def _set_external(self, external_force, external_torque) -> bool:
@@ -308,19 +325,25 @@ class DEMEngine:
         remaining = n
         while remaining > 0:
             chunk = min(remaining, self.check_every - self._since_check)
-            done, worst, need_rebuild = run_steps(
+            done, worst, need_rebuild, vmax2 = run_steps(
                 chunk, self.pos, self.vel, self.omega, self.radius, self.mass, self.inertia,
-                self.force, self.torque, self._pair_i, self._pair_j, self._pconst, self._row_ptr,
-                self._col_ptr, self._col_pairs, self._flag, self._ht, self._hr, self._fout,
+                self.force, self.torque, self._pair_j, self._pconst, self._row_ptr,
+                self._col_ptr, self._col_pairs, self._flag, self._ht, self._hr, self._jout,
                 self._wflag, self._wht, self._whr, self._fext, self._text, has_ext,
-                self._params, self._pos_build, (0.5 * self.skin) ** 2, self._plo, self._phi,
-                self._klo, self._khi, self._pair_ov, self._wall_ov, self._disp)
+                self._params, self._pos_build, (0.5 * self.skin) ** 2, self._rlo, self._rhi,
+                self._klo, self._khi, self._pair_ov, self._wall_ov, self._disp, self._speed2)
             self.step_count += done
             self.time += done * self.dt
             remaining -= done
             self._since_check += done
             self._worst_overlap = max(self._worst_overlap, worst / self.r_min)
-            if self._since_check >= self.check_every or remaining == 0 or need_rebuild:
+            if self._since_check >= self.check_every or need_rebuild:
+                self.check()
+            elif remaining == 0 and not (vmax2 <= self.max_speed**2
+                                         and self._worst_overlap <= self.max_overlap_ratio):
+                # end of the call: the kernels' max speed (inf if anything is non-finite)
+                # and the overlap are checked on every call; the full check (with the
+                # kinetic-energy growth test) runs every check_every steps
                 self.check()
             if need_rebuild:
                 self.rebuild()
@@ -337,14 +360,14 @@ class DEMEngine:
     def _compute_forces(self, has_ext: bool):
         if not self._list_valid():
             self.rebuild()
-        pair_forces(self.pos, self.vel, self.omega, self.radius,
-                    self._pair_i, self._pair_j, self._pconst, self._flag, self._ht, self._hr, self._fout,
-                    self._params, self._plo, self._phi, self._pair_ov)
+        pair_forces(self.pos, self.vel, self.omega, self.radius, self._row_ptr, self._pair_j,
+                    self._pconst, self._flag, self._ht, self._hr, self._jout, self.force,
+                    self.torque, self._params, self._rlo, self._rhi, self._pair_ov)
         particle_update(self.pos, self.vel, self.omega, self.radius, self.mass, self.inertia,
-                        self.force, self.torque, self._row_ptr, self._col_ptr,
-                        self._col_pairs, self._flag, self._fout, self._wflag, self._wht,
-                        self._whr, self._fext, self._text, has_ext, self._params, False,
-                        self._pos_build, self._klo, self._khi, self._disp, self._wall_ov)
+                        self.force, self.torque, self._col_ptr, self._col_pairs, self._jout,
+                        self._wflag, self._wht, self._whr, self._fext, self._text, has_ext,
+                        self._params, False, self._pos_build, self._klo, self._khi,
+                        self._disp, self._wall_ov, self._speed2)
         self._worst_overlap = max(self._worst_overlap,
                                   max(self._pair_ov.max(), self._wall_ov.max()) / self.r_min)
         self.check()
@@ -391,8 +414,7 @@ class DEMEngine:
                              kinetic_energy=ke)
 
     def _check_finite(self) -> None:
-        if not (np.isfinite(self.pos).all() and np.isfinite(self.vel).all()
-                and np.isfinite(self.omega).all()):
+        if not all_finite(self.pos, self.vel, self.omega):
             self._blow_up("non-finite position/velocity/angular velocity (NaN or inf)")
 
     def check(self) -> None:
@@ -406,14 +428,14 @@ class DEMEngine:
             self._blow_up(f"overlap/R = {self._worst_overlap:.4g} exceeds "
                           f"max_overlap_ratio = {self.max_overlap_ratio:g}", particle=k)
         self._worst_overlap = 0.0
-        s2 = self._speeds2()
-        k = int(np.argmax(s2))
-        if s2[k] > self.max_speed**2:
-            self._blow_up(f"speed {math.sqrt(s2[k]):.4g} m/s exceeds max_speed = "
+        k, s2k = fastest(self.vel)
+        k = int(k)
+        if s2k > self.max_speed**2:
+            self._blow_up(f"speed {math.sqrt(s2k):.4g} m/s exceeds max_speed = "
                           f"{self.max_speed:.4g} m/s", particle=k)
         ke = self.kinetic_energy()
         g = float(np.linalg.norm(self._params[P_GX:P_GZ + 1]))
-        zspan = float(np.ptp(self.pos[:, 2])) + 2.0 * self.r_max
+        zspan = float(self.pos[:, 2].max() - self.pos[:, 2].min()) + 2.0 * self.r_max
         e_ref = float(self.mass.sum()) * (g * zspan + 0.5 * (0.1 * self.max_speed) ** 2)
         if self._ke_prev is not None and ke > self.ke_factor * (self._ke_prev + e_ref):
             self._blow_up(f"kinetic energy exploded from {self._ke_prev:.4g} J to {ke:.4g} J",

@@ -20,7 +20,7 @@ class Material:
 
     ``restitution`` is the normal coefficient of restitution, ``friction`` the sliding
     (static) friction coefficient and ``rolling_friction`` the dimensionless rolling
-    resistance coefficient mu_r of the Type C / EPSD2 rolling model.
+    resistance coefficient mu_r of the Type C (EPSD) rolling model.
     """
 
     density: float

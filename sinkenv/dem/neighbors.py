@@ -102,11 +102,25 @@ def _bin(keys, ncell):
     return start, items
 
 
+#: Pairs per particle reserved by the one-pass scan of :func:`build_pairs`; a chunk that
+#: needs more falls back to a counting pass (any count stays correct).
+PAIRS_PER_PARTICLE_GUESS = 16
+
+
 @njit(parallel=True, cache=True)
-def _scan_pairs(pos, radius, skin, keys, dims, start, items, row_ptr, out_j, count_only,
-                lo_c, hi_c):
+def _scan_pairs(pos, radius, skin, keys, dims, start, items, spos, row_ptr, out_j, cap,
+                lo_c, hi_c, overflow):
+    """For every particle i, the j > i closer than r_i + r_j + skin, scanned over the
+    27 neighbour cells in a fixed order; ``spos`` = (x, y, z, r) in cell order.
+
+    One pass: chunk c writes its rows into ``out_j[cap * lo_c[c] ...]`` (``cap`` pairs
+    per particle of the chunk reserved) and the row lengths into ``row_ptr[i + 1]``;
+    ``overflow[c] = 1`` if the reservation was too small (then only counts are exact).
+    With cap = 0 only the row lengths are computed."""
     nx, ny, nz = dims[0], dims[1], dims[2]
     for c in prange(lo_c.size):
+        w = cap * lo_c[c]
+        w_end = cap * hi_c[c]
         for i in range(lo_c[c], hi_c[c]):
             k = keys[i]
             cx = k % nx
@@ -114,7 +128,6 @@ def _scan_pairs(pos, radius, skin, keys, dims, start, items, row_ptr, out_j, cou
             cz = k // (nx * ny)
             xi, yi, zi, ri = pos[i, 0], pos[i, 1], pos[i, 2], radius[i]
             m = 0
-            w = row_ptr[i]
             for dz in range(-1, 2):
                 z = cz + dz
                 if z < 0 or z >= nz:
@@ -132,16 +145,18 @@ def _scan_pairs(pos, radius, skin, keys, dims, start, items, row_ptr, out_j, cou
                             j = items[q]
                             if j <= i:
                                 continue
-                            ddx = pos[j, 0] - xi
-                            ddy = pos[j, 1] - yi
-                            ddz = pos[j, 2] - zi
-                            cut = ri + radius[j] + skin
+                            ddx = spos[q, 0] - xi
+                            ddy = spos[q, 1] - yi
+                            ddz = spos[q, 2] - zi
+                            cut = ri + spos[q, 3] + skin
                             if ddx * ddx + ddy * ddy + ddz * ddz < cut * cut:
-                                if not count_only:
-                                    out_j[w + m] = j
+                                if w < w_end:
+                                    out_j[w] = j
+                                    w += 1
+                                else:
+                                    overflow[c] = 1
                                 m += 1
-            if count_only:
-                row_ptr[i + 1] = m
+            row_ptr[i + 1] = m
 
 
 @njit(cache=True)
@@ -152,9 +167,29 @@ def build_pairs(pos, radius, skin, cell_min, max_pairs, lo_c, hi_c):
     origin, inv, dims = grid_for(pos, cell_min)
     keys = cell_keys(pos, origin, inv, dims)
     start, items = _bin(keys, dims[0] * dims[1] * dims[2])
+    spos = np.empty((n, 4))
+    for q in range(n):
+        i = items[q]
+        spos[q, 0] = pos[i, 0]
+        spos[q, 1] = pos[i, 1]
+        spos[q, 2] = pos[i, 2]
+        spos[q, 3] = radius[i]
     row_ptr = np.zeros(n + 1, dtype=np.int64)
-    dummy = np.empty(0, dtype=np.int32)
-    _scan_pairs(pos, radius, skin, keys, dims, start, items, row_ptr, dummy, True, lo_c, hi_c)
+    cap = PAIRS_PER_PARTICLE_GUESS
+    buf = np.empty(cap * n, dtype=np.int32)
+    overflow = np.zeros(lo_c.size, dtype=np.uint8)
+    _scan_pairs(pos, radius, skin, keys, dims, start, items, spos, row_ptr, buf, cap,
+                lo_c, hi_c, overflow)
+    if overflow.any():  # rare (dense polydisperse packings): exact counts, then fill
+        for i in range(n):
+            row_ptr[i + 1] += row_ptr[i]
+        cap = 0
+        for i in range(n):
+            cap = max(cap, row_ptr[i + 1] - row_ptr[i])
+        buf = np.empty(max(cap * n, 1), dtype=np.int32)
+        overflow[:] = 0
+        _scan_pairs(pos, radius, skin, keys, dims, start, items, spos, row_ptr, buf, cap,
+                    lo_c, hi_c, overflow)
     for i in range(n):
         row_ptr[i + 1] += row_ptr[i]
     npairs = row_ptr[n]
@@ -162,8 +197,12 @@ def build_pairs(pos, radius, skin, cell_min, max_pairs, lo_c, hi_c):
         row_ptr[n] = -1
         return np.empty(0, dtype=np.int32), np.empty(0, dtype=np.int32), row_ptr
     pair_j = np.empty(npairs, dtype=np.int32)
-    _scan_pairs(pos, radius, skin, keys, dims, start, items, row_ptr, pair_j, False, lo_c, hi_c)
     pair_i = np.empty(npairs, dtype=np.int32)
+    for c in range(lo_c.size):
+        src = cap * lo_c[c]
+        for p in range(row_ptr[lo_c[c]], row_ptr[hi_c[c]]):
+            pair_j[p] = buf[src]
+            src += 1
     for i in range(n):
         for p in range(row_ptr[i], row_ptr[i + 1]):
             pair_i[p] = i

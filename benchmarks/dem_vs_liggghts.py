@@ -1,0 +1,248 @@
+"""sinkenv DEM engine vs LIGGGHTS 3.8 on the same settled 30k-particle bed.
+
+    python benchmarks/dem_vs_liggghts.py [--json PATH] [--steps 3000] [--repeats 2]
+        [--threads 2] [--nprocs 2] [--max-load 1.2] [--min-idle C] [--wait-load 600]
+        [--skip-liggghts] [--scaling [--sizes 10000,30000,100000]]
+
+Workload (identical for both codes):
+
+* bed: 30 000 spheres, R = 4 mm, settled by sinkenv (:func:`sinkenv.dem.settled_bed`,
+  cached as .npz under ``cache/dem_beds``, git-ignored) in the 446 x 332 mm sandbox
+  (floor + 4 side walls, open top; LIGGGHTS gets a box 0.20 m high); the very same
+  positions and radii are written to the LIGGGHTS data file (%.17g); everything
+  starts at rest;
+* material Toyoura (sinkenv ``materials.csv``: rho 2650, E 5e7, nu 0.25, e 0.3,
+  mu 0.65, mu_r 0.15) and rolling damping eta_r = 0.3 (the engine default);
+* contact law: Hertz + Mindlin history + Ai et al. (2011) Type C rolling with
+  k_r = 2.25 k_n mu_r^2 R*^2 and a viscous rolling dashpot below the cap, i.e.
+  LIGGGHTS ``pair_style gran model hertz tangential history rolling_friction epsd``
+  with ``coefficientRollingViscousDamping`` = eta_r, and sinkenv with
+  ``restitution_model="edem"`` (beta = ln e / sqrt(ln^2 e + pi^2), as LIGGGHTS);
+* dt = 0.2 Rayleigh time (3.1536e-5 s), the same Verlet skin (0.15 R = 0.6 mm,
+  LIGGGHTS ``neighbor 0.0006 bin``, ``neigh_modify delay 0``), ``--steps`` steps.
+
+Timing: sinkenv runs ``engine.step(steps)`` on a fresh engine (its construction, like
+LIGGGHTS' setup and first neighbour build, is not timed; numba compilation and the
+thread pool are warmed up on a throw-away engine first); LIGGGHTS' own "Loop time" of
+``mpirun -np <nprocs> liggghts``. Each code is measured ``--repeats`` times (alternating)
+and the best is reported as particle-steps/s = N steps / wall time. Before each run
+the script waits (up to ``--wait-load`` s in total) for a quiet machine: 1-minute load
+average below ``--max-load`` before the first run, and ~``threads`` idle cores (from
+/proc/stat, ``--min-idle``) before every run (the load average then still counts our
+own previous run); it prints a warning and records the load when it had to go on anyway.
+Memory per particle: sinkenv = bytes of the engine's numpy arrays / N
+(``engine.state_nbytes()``); LIGGGHTS = its "Memory usage per processor" x ranks / N.
+
+Remaining differences between the two implementations (same law otherwise; see
+benchmarks/liggghts/NOTES.md for the LIGGGHTS formulas):
+
+* sinkenv clips the normal force at Fn >= 0 (no attraction while the dashpot pulls);
+  LIGGGHTS (``limitForce off``) does not;
+* sinkenv also caps the sticking tangential force (spring + dashpot) at mu Fn and the
+  total rolling torque (spring + dashpot) at mu_r R* Fn; LIGGGHTS caps the spring
+  parts only (tangential: it drops the dashpot while sliding, as sinkenv does);
+* sinkenv projects the rolling-torque history onto the current tangent plane every
+  step; LIGGGHTS epsd stores it unprojected;
+* walls: sinkenv uses w_rel = w_i for rolling, LIGGGHTS w_i (R - dn/2)/(R - dn);
+* integration: sinkenv symplectic Euler (v, w, then x), LIGGGHTS velocity Verlet
+  (``nve/sphere``), the same trajectories up to where the velocities are sampled;
+* LIGGGHTS prints "not located in any whitelist" for hertz/history/epsd: it runs its
+  generic (unoptimised) template path for this model (reported as whitelist_warning);
+* parallelism: sinkenv shares memory (numba OpenMP threads, fixed chunks, results
+  bit-identical for any thread count); LIGGGHTS decomposes the box over MPI ranks.
+
+``--scaling`` runs ``benchmarks/dem_scaling.py`` (sinkenv only: N = 10k, 30k, 100k,
+1 and 2 threads) after the comparison; the 100k bed has to be settled once (minutes).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import liggghts_runner as L  # noqa: E402
+
+from sinkenv.dem import DEMEngine, load_material, rayleigh_time, settled_bed  # noqa: E402
+
+N_PARTICLES = 30_000
+RADIUS = 0.004
+BOX = (0.446, 0.332)
+LZ = 0.20
+ETA_R = 0.3
+CACHE = HERE.parent / "cache" / "dem_beds"
+
+
+def liggghts_material(mat, eta_r):
+    return {"density": mat.density, "youngs_modulus": mat.young, "poisson": mat.poisson,
+            "restitution": mat.restitution, "friction": mat.friction,
+            "rolling_friction": mat.rolling_friction, "rolling_viscous_damping": eta_r}
+
+
+def load_bed(n, verbose=True):
+    t0 = time.perf_counter()
+    key = CACHE / (f"bed_toyoura_5e+07_{n}_{BOX[0]:g}x{BOX[1]:g}_r{RADIUS:g}_p0_s0.npz")
+    if verbose and not key.is_file():
+        print(f"settling a {n}-particle bed with sinkenv (cached afterwards under {CACHE})"
+              " ...", flush=True)
+    pos, rad, info = settled_bed(n, box=BOX, radius=RADIUS, material="toyoura",
+                                 cache_dir=CACHE, verbose=False)
+    return pos, rad, info, time.perf_counter() - t0
+
+
+def wait_quiet(max_load, idle_needed, deadline, first):
+    """Wait until the machine looks quiet or the deadline passes; returns
+    (loadavg_1min, idle_cores, waited_s, quiet)."""
+    t0 = time.time()
+    while True:
+        load = os.getloadavg()[0]
+        idle = L.idle_cores(1.0)
+        quiet = idle >= idle_needed and (load < max_load or not first)
+        if quiet or time.time() >= deadline:
+            return load, idle, time.time() - t0, quiet
+        time.sleep(10.0)
+
+
+def time_sinkenv(pos, rad, mat, dt, skin, steps, threads):
+    numba.set_num_threads(threads)
+    eng = DEMEngine(pos, rad, mat, box=BOX, dt=dt, skin=skin, restitution_model="edem",
+                    rolling_damping=ETA_R)
+    b0 = eng.n_builds
+    t0 = time.perf_counter()
+    eng.step(steps)
+    wall = time.perf_counter() - t0
+    return {"wall_s": wall, "particle_steps_per_s": eng.n * steps / wall,
+            "rebuilds": eng.n_builds - b0, "bytes_per_particle": eng.state_nbytes() / eng.n,
+            "pairs_per_particle": eng.n_pairs / eng.n,
+            "contacts_per_particle": eng.n_contacts / eng.n}
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--json", type=Path, default=None, help="write the results here")
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=2, help="numba threads for sinkenv")
+    ap.add_argument("--nprocs", type=int, default=2, help="MPI ranks for LIGGGHTS")
+    ap.add_argument("--skin", type=float, default=0.15 * RADIUS, help="Verlet skin (m)")
+    ap.add_argument("--max-load", type=float, default=1.2,
+                    help="1-min load average regarded as quiet before the first run")
+    ap.add_argument("--min-idle", type=float, default=None,
+                    help="idle cores required before each run (default: workers - 0.3)")
+    ap.add_argument("--wait-load", type=float, default=600.0,
+                    help="total seconds to wait for a quiet machine")
+    ap.add_argument("--skip-liggghts", action="store_true")
+    ap.add_argument("--scaling", action="store_true",
+                    help="afterwards run benchmarks/dem_scaling.py (1 and 2 threads)")
+    ap.add_argument("--sizes", default="10000,30000,100000", help="sizes for --scaling")
+    args = ap.parse_args(argv)
+
+    mat = load_material("toyoura")
+    dt = 0.2 * rayleigh_time(mat, RADIUS)
+    dt_l = L.default_dt(liggghts_material(mat, ETA_R), RADIUS)
+    assert abs(dt - dt_l) <= 1e-12 * dt, (dt, dt_l)
+    pos, rad, info, prep_s = load_bed(N_PARTICLES)
+    n = len(pos)
+    print(f"bed: N={n}, R={RADIUS * 1e3:g} mm, box {BOX[0]}x{BOX[1]} m, top z={pos[:, 2].max():.4f} m,"
+          f" dt={dt:.6g} s, steps={args.steps}, skin={args.skin * 1e3:g} mm "
+          f"(loaded/prepared in {prep_s:.1f} s)", flush=True)
+
+    # numba compilation + thread-pool warm-up on a throw-away engine
+    numba.set_num_threads(args.threads)
+    warm = DEMEngine(pos, rad, mat, box=BOX, dt=dt, skin=args.skin, restitution_model="edem",
+                     rolling_damping=ETA_R)
+    warm.step(100)
+    del warm
+
+    lmat = liggghts_material(mat, ETA_R)
+    deadline = time.time() + args.wait_load
+    runs = {"sinkenv": [], "liggghts": []}
+    warnings = []
+    first = True
+    for rep in range(args.repeats):
+        codes = ["sinkenv"] + ([] if args.skip_liggghts else ["liggghts"])
+        for code in codes:
+            need = args.threads if code == "sinkenv" else args.nprocs
+            need = need - 0.3 if args.min_idle is None else args.min_idle
+            load, idle, waited, quiet = wait_quiet(args.max_load, need, deadline, first)
+            first = False
+            if not quiet:
+                msg = (f"WARNING: machine busy before {code} run {rep}: load1={load:.2f}, "
+                       f"idle cores={idle:.2f} (other work is running; figures are low)")
+                print(msg, flush=True)
+                warnings.append(msg)
+            if code == "sinkenv":
+                r = time_sinkenv(pos, rad, mat, dt, args.skin, args.steps, args.threads)
+            else:
+                r = L.run_liggghts(pos, rad, lmat, dt, args.steps, (BOX[0], BOX[1], LZ),
+                                   nprocs=args.nprocs, rolling="epsd", skin=args.skin,
+                                   rolling_damping=ETA_R, timeout=1800)
+                r["bytes_per_particle"] = r["memory_mb_per_proc"] * 1e6 * r["nprocs"] / n
+            r.update(loadavg_1min_before=load, idle_cores_before=idle, waited_s=waited,
+                     loadavg_1min_after=os.getloadavg()[0])
+            runs[code].append(r)
+            print(f"  {code:8s} run {rep}: {r['particle_steps_per_s']:.4g} particle-steps/s "
+                  f"(wall {r['wall_s']:.2f} s; load1 {load:.2f} -> {r['loadavg_1min_after']:.2f},"
+                  f" idle cores before {idle:.2f})", flush=True)
+
+    best = {k: max(v, key=lambda r: r["particle_steps_per_s"]) for k, v in runs.items() if v}
+    s = best["sinkenv"]
+    out = {
+        "sinkenv_particle_steps_per_s": s["particle_steps_per_s"],
+        "liggghts_particle_steps_per_s": (best["liggghts"]["particle_steps_per_s"]
+                                          if "liggghts" in best else None),
+        "ratio": (s["particle_steps_per_s"] / best["liggghts"]["particle_steps_per_s"]
+                  if "liggghts" in best else None),
+        "sinkenv_bytes_per_particle": s["bytes_per_particle"],
+        "liggghts_bytes_per_particle": (best["liggghts"]["bytes_per_particle"]
+                                        if "liggghts" in best else None),
+        "sinkenv_threads": args.threads, "liggghts_ranks": args.nprocs,
+        "n_particles": n, "n_steps": args.steps, "dt_s": dt, "skin_m": args.skin,
+        "rolling_damping": ETA_R, "liggghts_pair_style": (best["liggghts"]["pair_style"]
+                                                          if "liggghts" in best else None),
+        "liggghts_whitelist_warning": (best["liggghts"].get("whitelist_warning")
+                                       if "liggghts" in best else None),
+        "numba_threading_layer": numba.threading_layer(),
+        "cpu_count": os.cpu_count(), "machine": platform.processor() or platform.machine(),
+        "warnings": warnings, "runs": runs, "bed_info": info,
+    }
+    rows = [("code", "workers", "particle-steps/s", "wall (s)", "bytes/particle", "load1 before")]
+    rows.append(("sinkenv", f"{args.threads} threads", f"{s['particle_steps_per_s']:.4g}",
+                 f"{s['wall_s']:.2f}", f"{s['bytes_per_particle']:.0f}",
+                 f"{s['loadavg_1min_before']:.2f}"))
+    if "liggghts" in best:
+        g = best["liggghts"]
+        rows.append(("LIGGGHTS 3.8", f"{args.nprocs} ranks", f"{g['particle_steps_per_s']:.4g}",
+                     f"{g['wall_s']:.2f}", f"{g['bytes_per_particle']:.0f}",
+                     f"{g['loadavg_1min_before']:.2f}"))
+    widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
+    print()
+    for r in rows:
+        print("  ".join(x.ljust(w) for x, w in zip(r, widths)))
+    if out["ratio"] is not None:
+        print(f"ratio sinkenv / LIGGGHTS = {out['ratio']:.3f}  (best of {args.repeats} each; "
+              f"N={n}, {args.steps} steps)")
+    if warnings:
+        print(f"{len(warnings)} run(s) started on a busy machine, see warnings above")
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(out, indent=2, default=float))
+    if args.scaling:
+        import dem_scaling
+        out["scaling"] = dem_scaling.main(["--sizes", args.sizes, "--threads", "1,2"])
+        if args.json is not None:
+            args.json.write_text(json.dumps(out, indent=2, default=float))
+    return out
+
+
+if __name__ == "__main__":
+    main()
