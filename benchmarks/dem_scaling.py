@@ -22,6 +22,7 @@ import math
 import time
 from pathlib import Path
 
+import sinkenv  # noqa: F401  (first: it picks numba's threading layer before numba loads)
 import numba
 
 from sinkenv.dem import DEMEngine, load_material, packing_fraction, settle, settled_bed

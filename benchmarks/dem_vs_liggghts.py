@@ -64,6 +64,7 @@ import sys
 import time
 from pathlib import Path
 
+import sinkenv  # noqa: F401  (first: it picks numba's threading layer before numba loads)
 import numba
 import numpy as np
 

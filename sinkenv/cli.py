@@ -61,7 +61,8 @@ def _cmd_repose(args: argparse.Namespace) -> int:
     if args.calibrate:
         from sinkenv.soils import calibration_path, calibration_key
 
-        out = calibrate_rolling_friction(args.soil, radius, seeds=tuple(args.seeds))
+        lo, hi = args.bracket
+        out = calibrate_rolling_friction(args.soil, radius, lo=lo, hi=hi, seeds=tuple(args.seeds))
         out.update({"command": " ".join(["sinkenv", *sys.argv[1:]]),
                     "numba_threads": numba.get_num_threads(), "sinkenv_version": __import__("sinkenv").__version__})
         path = args.calibration_file or calibration_path()
@@ -113,10 +114,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="comma-separated seeds; the angle is their mean")
     rp.add_argument("--rolling-friction", type=float, default=None, help="override mu_r")
     rp.add_argument("--tube-radius-factor", type=float, default=15.0, help="tube radius / particle radius")
-    rp.add_argument("--fill-ratio", type=float, default=3.0, help="fill height / tube radius")
+    rp.add_argument("--fill-ratio", type=float, default=2.0, help="fill height / tube radius")
     rp.add_argument("--calibrate", action="store_true",
                     help="fit mu_r to the published angle and record it in models/repose_calibration.json")
     rp.add_argument("--calibration-file", type=Path, default=None)
+    rp.add_argument("--bracket", type=lambda t: [float(x) for x in t.split(",")], default=[0.1, 1.0],
+                    help="mu_r search interval for --calibrate, e.g. 0.2,0.4")
     rp.add_argument("--json", type=Path, default=None)
     rp.add_argument("--plot", type=Path, default=None)
     rp.add_argument("--quiet", action="store_true")

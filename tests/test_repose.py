@@ -36,7 +36,7 @@ def test_repose_angle_within_2_degrees_at_the_bench_particle_size(soil):
 
 
 def test_more_rolling_friction_makes_a_steeper_heap():
-    kw = dict(radius=BENCH_RADIUS, tube_radius_factor=10, fill_ratio=2.0, progress=False)
+    kw = dict(radius=BENCH_RADIUS, tube_radius_factor=10, fill_ratio=2.0, lift_speed=0.05, progress=False)
     low = lifting_cylinder("toyoura", rolling_friction=0.05, **kw).angle_deg
     high = lifting_cylinder("toyoura", rolling_friction=0.6, **kw).angle_deg
     assert high > low + 8.0
