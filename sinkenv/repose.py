@@ -129,7 +129,7 @@ def heap_profile(pos: np.ndarray, radius: np.ndarray, cx: float, cy: float,
 
 def lifting_cylinder(soil: str | Material = "toyoura", radius: float = 0.004,
                      polydispersity: float = 0.1, tube_radius_factor: float = 15.0,
-                     fill_ratio: float = 3.0, lift_speed: float = 0.05,
+                     fill_ratio: float = 2.0, lift_speed: float = 0.02,
                      rolling_friction: float | None = None, young_scale: float = 1.0,
                      seed: int = 0, progress: bool = True) -> ReposeResult:
     """Run the lifting-cylinder test and measure the heap's angle of repose.
