@@ -8,7 +8,7 @@ import pytest
 
 from sinkenv.beds import BedSpec, build_bed, cache_path, prepare_bed
 
-SMALL = dict(radius=0.004, box=(0.09, 0.07), depth=0.032, seed=3)
+SMALL = dict(radius=0.004, box=(0.12, 0.09), depth=0.04, seed=3)
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +23,7 @@ def test_bed_is_struck_off_at_depth_and_packed_like_sand(flat_bed):
     assert top.max() <= SMALL["depth"] + 1e-6
     assert top.max() > SMALL["depth"] - 2 * SMALL["radius"]  # filled up to the blade
     assert bed.info["n_struck_off"] > 0
-    assert 0.40 < bed.info["packing_overall"] < 0.64  # loose; walls of a tiny box loosen it
+    assert 0.40 < bed.info["packing_overall"] < 0.64  # loose; the walls of a small box loosen it
     assert bed.info["settle_strike"]["quiet"]
     assert not bed.info["slope_failed"]
     assert np.all(bed.pos[:, 0] > 0) and np.all(bed.pos[:, 0] < SMALL["box"][0])

@@ -64,7 +64,7 @@ def test_render_writes_an_image_of_the_gripper(tmp_path):
 
 def test_repose_command_prints_and_writes_json(tmp_path, capsys):
     out, png = tmp_path / "repose.json", tmp_path / "heap.png"
-    assert main(["repose", "--soil", "regolith", "--tube-radius-factor", "6", "--fill-ratio", "1.5",
+    assert main(["repose", "--soil", "regolith", "--tube-radius-factor", "10", "--fill-ratio", "1.5",
                  "--json", str(out), "--plot", str(png), "--quiet"]) == 0
     assert "angle of repose" in capsys.readouterr().out
     d = json.loads(out.read_text())

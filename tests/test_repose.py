@@ -30,7 +30,7 @@ def test_heap_profile_recovers_the_angle_of_a_synthetic_cone():
 
 @pytest.mark.parametrize("soil", ["toyoura", "regolith"])
 def test_repose_angle_within_2_degrees_at_the_bench_particle_size(soil):
-    res = repose_angle(soil, BENCH_RADIUS, seeds=(0,), progress=False)
+    res = repose_angle(soil, BENCH_RADIUS, seeds=(0, 1, 2), progress=False)  # mean of 3 heaps
     assert res["n_particles"] > 1500
     assert abs(res["angle_deg"] - target_angle(soil)) <= 2.0, res["angles_deg"]
 
