@@ -26,20 +26,26 @@ from sinkenv.dem.forces import P_CN, P_CR, P_CT, P_EEFF, P_GEFF, P_MU, P_MUR
 MAX_SLOTS = 4
 
 
+@njit(cache=True, inline="always")
+def _is_near(cx, cy, cz, r, g, gtype, gpos, gmat, gsize, gbound, margin):
+    """True if geom ``g``'s surface is within ``margin`` of the sphere's surface."""
+    dx = cx - gpos[g, 0]
+    dy = cy - gpos[g, 1]
+    dz = cz - gpos[g, 2]
+    lim = gbound[g] + r + margin
+    if dx * dx + dy * dy + dz * dz >= lim * lim:  # bounding-sphere reject first
+        return False
+    return sphere_geom(cx, cy, cz, r, gtype[g], gpos[g], gmat[g], gsize[g])[0] > -margin
+
+
 @njit(parallel=True, cache=True)
 def _near_counts(pos, radius, gtype, gpos, gmat, gsize, gbound, margin, counts):
     """counts[k] = number of geoms whose surface is within ``margin`` of particle k's surface."""
     for k in prange(pos.shape[0]):
         c = 0
-        cx, cy, cz, r = pos[k, 0], pos[k, 1], pos[k, 2], radius[k]
         for g in range(gpos.shape[0]):
-            dx = cx - gpos[g, 0]
-            dy = cy - gpos[g, 1]
-            dz = cz - gpos[g, 2]
-            lim = gbound[g] + r + margin
-            if dx * dx + dy * dy + dz * dz >= lim * lim:
-                continue
-            if sphere_geom(cx, cy, cz, r, gtype[g], gpos[g], gmat[g], gsize[g])[0] > -margin:
+            if _is_near(pos[k, 0], pos[k, 1], pos[k, 2], radius[k], g, gtype, gpos, gmat, gsize,
+                        gbound, margin):
                 c += 1
         counts[k] = c
 
@@ -50,15 +56,9 @@ def _near_fill(cand, ptr, pos, radius, gtype, gpos, gmat, gsize, gbound, margin,
     for c in prange(cand.shape[0]):
         k = cand[c]
         q = ptr[c]
-        cx, cy, cz, r = pos[k, 0], pos[k, 1], pos[k, 2], radius[k]
         for g in range(gpos.shape[0]):
-            dx = cx - gpos[g, 0]
-            dy = cy - gpos[g, 1]
-            dz = cz - gpos[g, 2]
-            lim = gbound[g] + r + margin
-            if dx * dx + dy * dy + dz * dz >= lim * lim:
-                continue
-            if sphere_geom(cx, cy, cz, r, gtype[g], gpos[g], gmat[g], gsize[g])[0] > -margin:
+            if _is_near(pos[k, 0], pos[k, 1], pos[k, 2], radius[k], g, gtype, gpos, gmat, gsize,
+                        gbound, margin):
                 geoms[q] = g
                 q += 1
 
