@@ -104,7 +104,6 @@ def heap_profile(pos: np.ndarray, radius: np.ndarray, cx: float, cy: float,
     nb = int(rho.max() / width) + 1
     phi = np.arctan2(pos[:, 1] - cy, pos[:, 0] - cx)
     sector = ((phi + np.pi) / (2 * np.pi) * n_sectors).astype(int) % n_sectors
-    surf = np.full((n_sectors, nb), np.nan)
     flat = np.full(n_sectors * nb, -np.inf)
     np.maximum.at(flat, sector * nb + (rho / width).astype(int), top)
     surf = np.where(np.isfinite(flat), flat, np.nan).reshape(n_sectors, nb)

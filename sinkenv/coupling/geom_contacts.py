@@ -257,12 +257,11 @@ class GeomContacts:
         gpos = np.ascontiguousarray(gpos, dtype=np.float64)
         gmat = np.ascontiguousarray(gmat, dtype=np.float64).reshape(-1, 9)
         if self._stale(gpos, gmat):
-            # clear rows of particles that are no longer candidates before refreshing
-            self.fext[self._cand] = 0.0
-            self.text[self._cand] = 0.0
-            if self._cand_builds != self.engine.n_builds:
-                self.fext[:] = 0.0
-                self.text[:] = 0.0
+            # clear the old candidates' rows before refreshing; after an engine re-sort the
+            # old slots mean other particles, so clear every row
+            rows = slice(None) if self._cand_builds != self.engine.n_builds else self._cand
+            self.fext[rows] = 0.0
+            self.text[rows] = 0.0
             self._refresh(gpos, gmat)
         e = self.engine
         _geom_kernel(self._cand, self._ptr, self._near, e.ids, e.pos, e.vel, e.omega, e.radius,
