@@ -3,11 +3,14 @@
 Preparation (each step's criterion stated):
 1. fill: spheres on a jittered lattice sized to fill the sandbox to ``depth`` at a packing
    fraction of 0.6, i.e. about 15-20 % more than the loose packing that results, so that the
-   strike-off has material to remove (:func:`sinkenv.dem.bed.lattice_bed`);
+   strike-off has material to remove (:func:`sinkenv.dem.bed.lattice_bed`). With
+   ``fill_friction`` set, the grains land with that sliding friction instead of the soil's
+   (the usual DEM way to set the packing: lower friction while depositing packs denser); the
+   soil's own friction is restored from the strike-off on;
 2. settle under gravity normal to the floor until quiet (:func:`sinkenv.dem.bed.settle`:
    max translational speed < 5 mm/s and rms speed < 1 mm/s at 3 checks 10 ms apart);
 3. strike off: remove every sphere whose top is above ``depth`` (a blade at 100 mm); settle;
-4. tilt (slope > 0): gravity turns to ``g (-sin theta, 0, -cos theta)`` in the bed frame
+4. tilt (slope > 0), starting from the cached flat bed of the same spec: gravity turns to ``g (-sin theta, 0, -cos theta)`` in the bed frame
    (downhill -x, :func:`sinkenv.dem.engine.slope_gravity`) and the bed settles again. If
    surface particles ran downhill by more than ``FAILURE_RUNOUT`` particle diameters, the
    slope failed (avalanche): the bed is marked ``slope_failed`` and the run-out recorded.
@@ -30,7 +33,7 @@ import math
 import os
 import warnings
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +48,8 @@ from sinkenv.validation import check_range
 
 #: run-out (in particle diameters) of the surface layer beyond which a tilted bed has failed
 FAILURE_RUNOUT = 2.0
+#: overlap guard (delta / r) while the lattice fill lands (impacts of up to ~2 m/s)
+FILL_OVERLAP_LIMIT = 0.4
 
 
 def _code_version() -> str:
@@ -80,6 +85,7 @@ class BedSpec:
     seed: int = 0
     young_scale: float = 1.0
     rolling_friction: float | None = None
+    fill_friction: float | None = None
 
     def __post_init__(self) -> None:
         load_material(self.soil)
@@ -93,6 +99,8 @@ class BedSpec:
         check_range("young_scale", self.young_scale, 1e-4, 1.0)
         if self.rolling_friction is not None:
             check_range("rolling_friction", self.rolling_friction, 0.0, 2.0)
+        if self.fill_friction is not None:
+            check_range("fill_friction", self.fill_friction, 0.0, 2.0)
         object.__setattr__(self, "box", (float(self.box[0]), float(self.box[1])))
 
     def material(self):
@@ -141,19 +149,19 @@ def _surface_ids(pos: np.ndarray, radius: np.ndarray, box, cell: float) -> np.nd
     return order[last]
 
 
-def build_bed(spec: BedSpec, progress: bool = False) -> Bed:
-    """Fill, settle, strike off, settle, and tilt (see the module docstring)."""
+def build_bed(spec: BedSpec, progress: bool = False, cache_dir=None) -> Bed:
+    """Fill, settle, strike off, settle, and tilt (see the module docstring).
+
+    A tilted bed starts from the flat bed of the same spec (prepared through the cache in
+    ``cache_dir``), so the slopes of one campaign share one fill."""
     mat = spec.material()
-    pos, rad = lattice_bed(spec.box, depth=spec.depth, radius=spec.radius, material=mat,
-                           seed=spec.seed, polydispersity=spec.polydispersity)
-    eng = DEMEngine(pos, rad, mat, box=spec.box, gravity=(0.0, 0.0, -spec.gravity))
-    info: dict = {"n_filled": int(eng.n)}
-    info["settle_fill"] = settle(eng, t_max=3.0, verbose=progress)
-    keep = eng.pos[:, 2] + eng.radius <= spec.depth
-    info["n_struck_off"] = int((~keep).sum())
-    eng = DEMEngine(eng.pos[keep], eng.radius[keep], mat, box=spec.box,
-                    gravity=(0.0, 0.0, -spec.gravity), vel=eng.vel[keep], omega=eng.omega[keep])
-    info["settle_strike"] = settle(eng, t_max=1.0, verbose=progress)
+    if spec.slope_deg > 0.0:
+        flat = prepare_bed(replace(spec, slope_deg=0.0), cache_dir, progress=progress)
+        eng = flat.engine()
+        info = {k: flat.info[k] for k in ("n_filled", "settle_fill", "n_struck_off",
+                                           "settle_strike") if k in flat.info}
+    else:
+        eng, info = _fill_and_strike(spec, mat, progress)
     info["slope_failed"] = False
     info["runout_diameters"] = 0.0
     if spec.slope_deg > 0.0:
@@ -173,6 +181,25 @@ def build_bed(spec: BedSpec, progress: bool = False) -> Bed:
     order = np.argsort(eng.ids, kind="stable")  # store in a canonical order
     return Bed(spec, eng.pos[order].copy(), eng.vel[order].copy(), eng.omega[order].copy(),
                eng.radius[order].copy(), info)
+
+
+def _fill_and_strike(spec: BedSpec, mat, progress: bool):
+    """Steps 1-3: lattice fill (with ``fill_friction`` if set), settle, strike off, settle."""
+    pos, rad = lattice_bed(spec.box, depth=spec.depth, radius=spec.radius, material=mat,
+                           seed=spec.seed, polydispersity=spec.polydispersity)
+    fill_mat = mat if spec.fill_friction is None else mat.replace(friction=spec.fill_friction)
+    # the lattice rains from up to ~2.5 bed depths: soft (Young-scaled) grains overlap more on
+    # impact than the 10 % guard of a resting bed; the guard is back once they have landed
+    eng = DEMEngine(pos, rad, fill_mat, box=spec.box, gravity=(0.0, 0.0, -spec.gravity),
+                    max_overlap_ratio=FILL_OVERLAP_LIMIT)
+    info: dict = {"n_filled": int(eng.n)}
+    info["settle_fill"] = settle(eng, t_max=3.0, verbose=progress)
+    keep = eng.pos[:, 2] + eng.radius <= spec.depth
+    info["n_struck_off"] = int((~keep).sum())
+    eng = DEMEngine(eng.pos[keep], eng.radius[keep], mat, box=spec.box,
+                    gravity=(0.0, 0.0, -spec.gravity), vel=eng.vel[keep], omega=eng.omega[keep])
+    info["settle_strike"] = settle(eng, t_max=1.0, verbose=progress)
+    return eng, info
 
 
 def _save(bed: Bed, path: Path) -> None:
@@ -226,7 +253,7 @@ def prepare_bed(spec: BedSpec, cache_dir: str | os.PathLike | None = None,
     with _locked(path):
         bed = _load(spec, path)  # another worker may have built it meanwhile
         if bed is None:
-            bed = build_bed(spec, progress=progress)
+            bed = build_bed(spec, progress=progress, cache_dir=cache_dir)
             _save(bed, path)
     return bed
 

@@ -1,17 +1,89 @@
-"""Bench cases: one slope, entry, gravity and backend per case; the reference comparison."""
+"""Bench cases: one slope, entry, soil, gravity and backend per case; the reference comparison.
+
+The ``dem`` backend runs the gripper on a DEM sand bed (:class:`~sinkenv.coupling.dem_ground.DEMGround`)
+at the resolution of :class:`DEMSettings`, whose defaults were chosen by the convergence study
+(``benchmarks/dem_convergence.py``, numbers in the README); ``rigid`` is MuJoCo's own rigid
+floor (the gripper's compliance alone).
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+import time
+from dataclasses import dataclass, field, replace
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
 
 from sinkenv.bench_sim import BenchResult, GripperBench, RigidFloor
-from sinkenv.constants import gravity_value
+from sinkenv.constants import SAND_DEPTH, SANDBOX, gravity_value
 from sinkenv.load_law import FastEntry, SlowEntry, bench_peak_load
 from sinkenv.reference import bench_sinkage
+from sinkenv.soils import SOILS
 from sinkenv.validation import check_range
 
 ENTRIES = ("slow", "fast")
-BACKENDS = ("rigid",)
+BACKENDS = ("dem", "rigid")
+BENCH_CALIBRATION_FILE = "bench_calibration.json"
+
+
+def bench_calibration_path() -> Path:
+    """``models/bench_calibration.json``: the bed packing fitted to the 0-degree bench point."""
+    try:
+        return Path(str(resources.files("sinkenv.models") / BENCH_CALIBRATION_FILE))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parent.parent / "models" / BENCH_CALIBRATION_FILE
+
+
+@lru_cache(maxsize=None)
+def calibrated_fill_friction(soil: str, radius: float) -> float | None:
+    """Fill friction fitted to the 0-degree bench sinkage for ``soil`` at ``radius`` (m), or None."""
+    path = bench_calibration_path()
+    if not path.is_file():
+        return None
+    entry = json.loads(path.read_text())["entries"].get(f"{soil}@{1e3 * radius:.3g}mm")
+    return None if entry is None else float(entry["fill_friction"])
+
+
+@dataclass(frozen=True)
+class DEMSettings:
+    """Resolution of the DEM backend (SI units); defaults from the convergence study.
+
+    ``radius``: particle radius; ``young_scale``: Young's modulus factor (softer grains allow
+    a longer step, dt ~ E^-1/2); ``time_compression``: the load law run this many times faster
+    (quasi-static as long as the sinkage does not change); ``box``/``depth``: the domain
+    (default the bench sandbox); ``fill_friction``: the packing knob of the bed preparation
+    (None: the calibrated value, :func:`calibrated_fill_friction`); ``substeps``: DEM steps
+    per MuJoCo step.
+    """
+
+    radius: float = 0.004
+    young_scale: float = 0.1
+    time_compression: float = 10.0
+    box: tuple[float, float] = (SANDBOX[0], SANDBOX[1])
+    depth: float = SAND_DEPTH
+    seed: int = 0
+    fill_friction: float | None = None
+    substeps: int = 1
+
+    def __post_init__(self) -> None:
+        check_range("radius", self.radius, 1e-3, 0.01, "m")
+        check_range("young_scale", self.young_scale, 0.01, 1.0)
+        check_range("time_compression", self.time_compression, 1.0, 100.0)
+        check_range("depth", self.depth, 0.02, 0.2, "m")
+        check_range("box[0]", self.box[0], 0.28, 1.0, "m")
+        check_range("box[1]", self.box[1], 0.28, 1.0, "m")
+        check_range("substeps", self.substeps, 1, 100)
+
+    def bed_spec(self, soil: str, slope_deg: float, gravity: float):
+        from sinkenv.beds import BedSpec
+
+        ff = self.fill_friction
+        if ff is None:
+            ff = calibrated_fill_friction(soil, self.radius)
+        return BedSpec(soil=soil, radius=self.radius, box=self.box, depth=self.depth,
+                       slope_deg=slope_deg, gravity=gravity, seed=self.seed,
+                       young_scale=self.young_scale, fill_friction=ff)
 
 
 @dataclass(frozen=True)
@@ -21,10 +93,12 @@ class BenchCase:
     slope_deg: float = 0.0
     entry: str = "fast"
     gravity: float | str = "earth"
-    backend: str = "rigid"
+    backend: str = "dem"
+    soil: str = "toyoura"
     peak_load: float | None = None
     rate: float | None = None
     timestep: float | None = None
+    dem: DEMSettings = field(default_factory=DEMSettings)
 
     def __post_init__(self) -> None:
         check_range("slope_deg", self.slope_deg, 0.0, 45.0, "deg")
@@ -32,19 +106,48 @@ class BenchCase:
             raise ValueError(f"entry must be one of {ENTRIES}, got {self.entry!r}")
         if self.backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
+        if self.soil not in SOILS:
+            raise ValueError(f"soil must be one of {SOILS}, got {self.soil!r}")
         object.__setattr__(self, "gravity", gravity_value(self.gravity))
         if self.peak_load is not None:
             check_range("peak_load", self.peak_load, 5.0, 1000.0, "N")
 
-    def run(self) -> BenchResult:
-        ground = RigidFloor()
+    def ground(self, progress: bool = False):
+        """The ground model of this case (the DEM bed is prepared through the cache)."""
+        if self.backend == "rigid":
+            return RigidFloor()
+        from sinkenv.coupling.dem_ground import DEMGround
+
+        spec = self.dem.bed_spec(self.soil, self.slope_deg, self.gravity)
+        return DEMGround(spec, substeps=self.dem.substeps, progress=progress)
+
+    def run(self, progress: bool = False) -> BenchResult:
+        """Run the case; the load-sinkage result."""
+        return self.simulate(progress)[1]
+
+    def simulate(self, progress: bool = False) -> tuple[GripperBench, BenchResult]:
+        """Run the case; (the bench in its final state, the result)."""
+        t0 = time.perf_counter()
+        ground = self.ground(progress)
+        prep = time.perf_counter() - t0
         bench = GripperBench(self.slope_deg, self.gravity, ground=ground, timestep=self.timestep)
         peak = self.peak_load if self.peak_load is not None else bench_peak_load(self.gravity)
         law = bench.law(peak=peak)
+        k = self.dem.time_compression if self.backend == "dem" else 1.0
         if self.entry == "fast":
             entry = FastEntry(law) if self.rate is None else FastEntry(law, rate=self.rate)
-            return bench.run_fast(entry)
-        return bench.run_slow(SlowEntry(law))
+            if self.backend == "dem":
+                entry = replace(entry, preload_max_hold=1.0)
+            result = bench.run_fast(entry.compressed(k) if k != 1.0 else entry,
+                                    record_dt=0.01 / k)
+        else:
+            entry = SlowEntry(law)
+            result = bench.run_slow(entry.compressed(k) if k != 1.0 else entry)
+        result.soil = self.soil
+        result.extras.update(getattr(ground, "summary", dict)())
+        result.extras["prepare_s"] = prep
+        result.extras["time_compression"] = k
+        return bench, result
 
 
 def reference_row(result: BenchResult) -> tuple[float | None, float | None]:

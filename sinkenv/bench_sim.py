@@ -26,6 +26,10 @@ class SimulationError(RuntimeError):
     """A numerical blow-up (NaN, runaway velocity) detected during a simulation."""
 
 
+class SlopeFailure(SimulationError):
+    """The bed avalanched when tilted to the slope: there is no sinkage to report."""
+
+
 class Ground(Protocol):
     """What a sinkage backend provides to the gripper simulation."""
 
@@ -35,7 +39,8 @@ class Ground(Protocol):
         """Called once before the run (e.g. to disable MuJoCo's floor and build a bed)."""
 
     def before_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        """Called before every ``mj_step``; may overwrite ``data.xfrc_applied`` rows."""
+        """Called between ``mj_step1`` and ``mj_step2`` of every step (positions and
+        velocities current); may overwrite ``data.xfrc_applied`` rows."""
 
 
 class RigidFloor:
@@ -80,17 +85,20 @@ class BenchResult:
     max_limit_violation_m: float
     wall_s: float
     sim_time_s: float
+    soil: str = "-"
+    extras: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         """JSON-ready summary (sinkage in mm, where a person reads it)."""
         return {
-            "slope_deg": self.slope_deg, "entry": self.entry, "gravity": self.gravity,
+            "slope_deg": self.slope_deg, "entry": self.entry, "soil": self.soil,
+            "gravity": self.gravity,
             "backend": self.backend, "peak_load_N": self.peak_load_N,
             "sinkage_mm": 1e3 * self.sinkage_m,
             "curve": {"load_N": self.curve.load_N,
                       "sinkage_mm": [1e3 * s for s in self.curve.sinkage_m]},
             "palm_speed_end_mm_s": 1e3 * self.palm_speed_end,
-            "wall_s": self.wall_s, "sim_time_s": self.sim_time_s,
+            "wall_s": self.wall_s, "sim_time_s": self.sim_time_s, **self.extras,
         }
 
 
@@ -154,9 +162,11 @@ class GripperBench:
 
     # -- stepping -------------------------------------------------------------------------
     def _step(self, s: float) -> None:
+        # mj_step split in two so the ground sees current positions and velocities
         self.data.ctrl[self.index.load_actuator] = s
+        mujoco.mj_step1(self.model, self.data)
         self.ground.before_step(self.model, self.data)
-        mujoco.mj_step(self.model, self.data)
+        mujoco.mj_step2(self.model, self.data)
 
     _BAD = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
             mujoco.mjtWarning.mjWARN_BADQPOS)
@@ -218,13 +228,18 @@ class GripperBench:
         law = entry.law
         wall = time.perf_counter()
         self.advance(law.s, law.t3)
+        if entry.preload_max_hold > 0.0:
+            self.hold_until_settled(-law.preload, min_hold=0.0, max_hold=entry.preload_max_hold,
+                                    quiet=entry.quiet, settle_speed=entry.settle_speed)
+        shift = self.data.time - law.t3  # the rise starts now: the law delayed by the hold
+        s_of_t = lambda t: law.s(t - shift)  # noqa: E731
         z0 = self.palm_z
         curve = LoadCurve()
-        t = law.t3
-        while t < entry.end_time - 1e-12:
-            t = min(t + record_dt, entry.end_time)
-            self.advance(law.s, t)
-            curve.add(self.data.time, law.push(self.data.time), z0 - self.palm_z)
+        t, end = self.data.time, entry.end_time + shift
+        while t < end - 1e-12:
+            t = min(t + record_dt, end)
+            self.advance(s_of_t, t)
+            curve.add(self.data.time, law.push(self.data.time - shift), z0 - self.palm_z)
         return self._result("fast", law, curve, wall)
 
     def run_slow(self, entry: SlowEntry) -> BenchResult:

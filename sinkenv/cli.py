@@ -11,28 +11,55 @@ from tqdm import tqdm
 
 
 def _slopes(text: str) -> list[float]:
+    if text.strip().lower() == "all":
+        return [float(s) for s in range(0, 40, 5)]
     try:
         return [float(s) for s in text.split(",") if s.strip()]
     except ValueError:
         raise argparse.ArgumentTypeError(f"--slopes must be comma-separated numbers in deg, got {text!r}") from None
 
 
+def _dem_settings(args: argparse.Namespace):
+    from dataclasses import replace
+
+    from sinkenv.bench import DEMSettings
+
+    s = DEMSettings()
+    kw = {}
+    if args.radius_mm is not None:
+        kw["radius"] = 1e-3 * args.radius_mm
+    for name in ("young_scale", "time_compression", "seed", "fill_friction"):
+        if getattr(args, name) is not None:
+            kw[name] = getattr(args, name)
+    return replace(s, **kw) if kw else s
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from sinkenv.bench import BenchCase, format_table
+    from sinkenv.bench_sim import SlopeFailure
     from sinkenv.io import write_json_atomic
 
+    dem = _dem_settings(args)
     cases = [BenchCase(slope_deg=s, entry=args.entry, gravity=args.gravity, backend=args.backend,
-                       peak_load=args.peak_load, rate=args.rate, timestep=args.timestep)
+                       soil=args.soil, peak_load=args.peak_load, rate=args.rate,
+                       timestep=args.timestep, dem=dem)
              for s in args.slopes]
-    results = [c.run() for c in tqdm(cases, desc="bench", unit="case", disable=args.quiet)]
+    results, failed = [], []
+    for c in tqdm(cases, desc="bench", unit="case", disable=args.quiet):
+        try:
+            results.append(c.run(progress=not args.quiet))
+        except SlopeFailure as exc:  # reported, not a sinkage
+            failed.append({"slope_deg": c.slope_deg, "entry": c.entry, "soil": c.soil,
+                           "gravity": c.gravity, "slope_failed": True, "error": str(exc)})
+            tqdm.write(f"slope {c.slope_deg:g} deg: {exc}")
     print(format_table(results))
     dicts = [r.as_dict() for r in results]
     if args.json:
-        write_json_atomic(args.json, {"cases": dicts})
+        write_json_atomic(args.json, {"cases": dicts, "failed": failed})
         print(f"wrote {args.json}")
     if args.plot:
         from sinkenv.plots import plot_load_sinkage
-        plot_load_sinkage(dicts, args.plot, title=f"{args.entry} entry, {args.backend} ground")
+        plot_load_sinkage(dicts, args.plot, title=f"{args.entry} entry, {args.backend} ground, {args.soil}")
         print(f"wrote {args.plot}")
     return 0
 
@@ -41,12 +68,28 @@ def _cmd_render(args: argparse.Namespace) -> int:
     import mujoco
 
     from sinkenv.bench_sim import GripperBench
-    from sinkenv.render import render_rgb, save_png
+    from sinkenv.render import render_rgb, save_png, section_camera
 
-    bench = GripperBench(slope_deg=args.slope, clearance=0.002)
+    if not args.bed:
+        bench = GripperBench(slope_deg=args.slope, clearance=0.002)
+        mujoco.mj_forward(bench.model, bench.data)
+        path = save_png(render_rgb(bench.model, bench.data, args.width, args.height), args.out)
+        print(f"wrote {path}")
+        return 0
+    from sinkenv.bench import BenchCase
+    from sinkenv.render import bed_section
+
+    case = BenchCase(slope_deg=args.slope, entry="fast", backend="dem", soil=args.soil,
+                     peak_load=args.load, dem=_dem_settings(args))
+    bench, result = case.simulate(progress=True)
     mujoco.mj_forward(bench.model, bench.data)
-    path = save_png(render_rgb(bench.model, bench.data, args.width, args.height), args.out)
-    print(f"wrote {path}")
+    image = render_rgb(bench.model, bench.data, args.width, args.height,
+                       camera=section_camera(bench.model, bench.data),
+                       spheres=bed_section(bench.ground, bench.model, bench.data),
+                       show_floor=False)
+    path = save_png(image, args.out)
+    print(f"wrote {path} (sinkage {1e3 * result.sinkage_m:.2f} mm at {result.peak_load_N:g} N, "
+          f"slope {args.slope:g} deg; grains in front of the palm's vertical plane cut away)")
     return 0
 
 
@@ -95,10 +138,19 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
 
     b = sub.add_parser("bench", help="run the bench protocol (load-sinkage curves at given slopes)")
-    b.add_argument("--slopes", type=_slopes, default=[0.0, 15.0, 25.0, 35.0], help="deg, comma-separated")
+    b.add_argument("--slopes", type=_slopes, default=[0.0],
+                   help="deg, comma-separated, or 'all' (0 to 35 in 5-deg steps)")
     b.add_argument("--entry", choices=["slow", "fast"], default="fast")
+    b.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")
     b.add_argument("--gravity", default="earth", help="earth | moon | mars | m/s^2")
-    b.add_argument("--backend", choices=["rigid"], default="rigid", help="ground model")
+    b.add_argument("--backend", choices=["dem", "rigid"], default="dem", help="ground model")
+    b.add_argument("--radius-mm", type=float, default=None, help="DEM particle radius (default 4)")
+    b.add_argument("--young-scale", type=float, default=None, help="DEM Young's modulus factor")
+    b.add_argument("--time-compression", type=float, default=None,
+                   help="run the load law this many times faster (DEM)")
+    b.add_argument("--seed", type=int, default=None, help="bed seed (DEM)")
+    b.add_argument("--fill-friction", type=float, default=None,
+                   help="bed packing knob (default: the calibrated value)")
     b.add_argument("--peak-load", type=float, default=None, help="N (default: 66 N x g/9.81)")
     b.add_argument("--rate", type=float, default=None, help="fast-entry load rate, N/s")
     b.add_argument("--timestep", type=float, default=None, help="MuJoCo time step, s")
@@ -128,6 +180,13 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("render", help="offscreen PNG of the gripper in its resting pose")
     r.add_argument("--out", type=Path, required=True)
     r.add_argument("--slope", type=float, default=0.0, help="ground slope, deg")
+    r.add_argument("--bed", action="store_true",
+                   help="run a DEM fast entry and show the gripper sunk in the bed (a section)")
+    r.add_argument("--load", type=float, default=None, help="peak load for --bed, N (default 66)")
+    r.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")
+    for name in ("radius_mm", "young_scale", "time_compression", "fill_friction"):
+        r.add_argument("--" + name.replace("_", "-"), type=float, default=None, help="DEM setting (see bench)")
+    r.add_argument("--seed", type=int, default=None)
     r.add_argument("--width", type=int, default=960)
     r.add_argument("--height", type=int, default=720)
     r.set_defaults(func=_cmd_render)

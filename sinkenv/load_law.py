@@ -98,6 +98,12 @@ class LoadLaw:
         """Downward push on the palm beyond the gripper's own weight, N (``-s(t)``)."""
         return -np.asarray(self.s(t)) if np.ndim(t) else -self.s(t)
 
+    def compressed(self, factor: float) -> LoadLaw:
+        """The law with every time divided by ``factor`` (a faster run of the same loads)."""
+        check_range("factor", factor, 1e-3, 1e3)
+        return dataclasses.replace(self, t1=self.t1 / factor, t2=self.t2 / factor,
+                                   t3=self.t3 / factor, t4=self.t4 / factor)
+
     def bed_frame(self, t, slope_deg: float) -> np.ndarray:
         """L(t) in the bed frame, shape ``(..., 3)``: ``(sin(theta) s, 0, cos(theta) s)``."""
         check_range("slope_deg", slope_deg, -90.0, 90.0, "deg")
@@ -112,21 +118,39 @@ class FastEntry:
 
     ``rate`` in N/s; the bench rose to 66 N in about 10 s (~6.4 N/s, the study's t3..t4).
     ``hold`` is the time kept at the peak afterwards so the palm comes to rest.
+    With ``preload_max_hold > 0`` the preload is held after t3 until the palm settles
+    (speed below ``settle_speed`` for ``quiet`` s, at most ``preload_max_hold`` s) before the
+    rise starts: the zero of sinkage is then read on a gripper at rest, as on the bench
+    (the operator read it before loading); on sand the study's 0.5 s is not always enough.
     """
 
     law: LoadLaw
     rate: float = (C.BENCH_PEAK_LOAD - C.PRELOAD) / (C.T4_LOAD_END - C.T3_LOAD_START)
     hold: float = 1.0
+    preload_max_hold: float = 0.0
+    quiet: float = 0.05
+    settle_speed: float = 5e-4
 
     def __post_init__(self) -> None:
         check_range("rate", self.rate, 0.01, 1e5, "N/s")
         check_range("hold", self.hold, 0.0, 1e3, "s")
+        check_range("preload_max_hold", self.preload_max_hold, 0.0, 1e3, "s")
+        check_range("quiet", self.quiet, 0.0, 1e3, "s")
+        check_range("settle_speed", self.settle_speed, 0.0, 1.0, "m/s")
         duration = (self.law.peak - self.law.preload) / self.rate
         object.__setattr__(self, "law", dataclasses.replace(self.law, t4=self.law.t3 + duration))
 
     @property
     def end_time(self) -> float:
+        """End of the run if the rise starts at t3 (add any preload hold)."""
         return self.law.t4 + self.hold
+
+    def compressed(self, factor: float) -> FastEntry:
+        """The same protocol run ``factor`` times faster (times / factor, rates x factor)."""
+        return dataclasses.replace(
+            self, law=self.law.compressed(factor), rate=self.rate * factor,
+            hold=self.hold / factor, preload_max_hold=self.preload_max_hold / factor,
+            quiet=self.quiet / factor, settle_speed=self.settle_speed * factor)
 
     def s(self, t):
         return self.law.s(t)
@@ -162,6 +186,13 @@ class SlowEntry:
         if pk - lv[-1] > 1e-9:
             lv.append(pk)
         object.__setattr__(self, "levels", tuple(lv))
+
+    def compressed(self, factor: float) -> SlowEntry:
+        """The same protocol run ``factor`` times faster (times / factor, speeds x factor)."""
+        return dataclasses.replace(
+            self, law=self.law.compressed(factor), ramp=self.ramp / factor,
+            min_hold=self.min_hold / factor, max_hold=self.max_hold / factor,
+            quiet=self.quiet / factor, settle_speed=self.settle_speed * factor)
 
 
 def bench_peak_load(gravity: str | float = "earth") -> float:

@@ -62,3 +62,73 @@ def plot_heap_profile(results: list, path: str | Path, target_deg: float | None 
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def _save(fig, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def plot_sinkage_vs_slope(cases: list[dict], path: str | Path, title: str = "") -> Path:
+    """Sinkage at the peak against slope, one line per (backend, entry, soil), with the bench."""
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    groups: dict[tuple, list[dict]] = {}
+    for c in cases:
+        groups.setdefault((c["backend"], c["entry"], c.get("soil", "-"), round(c["gravity"], 2)),
+                          []).append(c)
+    for (backend, entry, soil, g), cs in sorted(groups.items()):
+        cs = sorted(cs, key=lambda c: c["slope_deg"])
+        ax.plot([c["slope_deg"] for c in cs], [c["sinkage_mm"] for c in cs], "s-",
+                label=f"{backend}, {entry} entry, {soil}, g = {g:g}")
+    ref = bench_sinkage()
+    ax.plot(list(ref), [1e3 * v for v in ref.values()], "ko", ms=8, mfc="none", mew=2,
+            label="bench (measured, slow entry)")
+    ax.set_xlabel("slope [deg]")
+    ax.set_ylabel("sinkage at 66 N [mm]")
+    ax.set_title(title or "Sinkage against slope")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    return _save(fig, path)
+
+
+def plot_gravity_comparison(cases: list[dict], path: str | Path, title: str = "") -> Path:
+    """Load-sinkage curves of several gravities on one axis: load as a fraction of the
+    peak (the robot's weight on one foot), i.e. the Earth curve with its forces scaled by
+    g / 9.81, as the study compared the Moon with the Earth."""
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    for c in sorted(cases, key=lambda c: -c["gravity"]):
+        peak = c["peak_load_N"]
+        ax.plot([f / peak for f in c["curve"]["load_N"]], c["curve"]["sinkage_mm"],
+                label=f"{c.get('soil', '-')}, g = {c['gravity']:g} m/s$^2$ (peak {peak:.1f} N)")
+    ax.set_xlabel("load / peak load (Earth curve: forces x g/9.81)")
+    ax.set_ylabel("sinkage from the preload [mm]")
+    ax.set_title(title or "Same robot, other gravities")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    return _save(fig, path)
+
+
+def plot_convergence(cases: dict, path: str | Path, tolerance: float = 0.03) -> Path:
+    """Convergence study: sinkage against wall time per case, the baseline's +-3 % band."""
+    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+    base = cases.get("baseline", {})
+    if "sinkage_mm" in base:
+        b = base["sinkage_mm"]
+        ax.axhspan(b * (1 - tolerance), b * (1 + tolerance), color="0.85",
+                   label=f"baseline +-{100 * tolerance:g} %")
+    for key, c in cases.items():
+        if "sinkage_mm" not in c:
+            continue
+        ax.plot(c["wall_s"], c["sinkage_mm"], "o", ms=7)
+        ax.annotate(key, (c["wall_s"], c["sinkage_mm"]), fontsize=7, xytext=(4, 3),
+                    textcoords="offset points")
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time of the run (bed cached) [s]")
+    ax.set_ylabel("sinkage at 66 N [mm]")
+    ax.set_title("DEM convergence: each setting varied alone around the baseline")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    return _save(fig, path)

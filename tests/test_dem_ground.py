@@ -1,0 +1,96 @@
+"""The DEM plugin for MuJoCo: frames, momentum exchanged through xfrc_applied, slope failure."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from sinkenv.beds import Bed, BedSpec
+from sinkenv.bench_sim import GripperBench, SlopeFailure
+from sinkenv.coupling.dem_ground import DEMGround, ground_rotation
+from sinkenv.dem.engine import slope_gravity
+
+BOX = (0.30, 0.30)
+R = 0.005
+
+
+def _layer_bed(slope_deg: float = 0.0, failed: bool = False) -> Bed:
+    """One resting layer of spheres on a lattice (no settling needed), a cheap bed for tests."""
+    spec = BedSpec(radius=R, polydispersity=0.0, box=BOX, depth=4 * R, slope_deg=slope_deg)
+    xs = np.arange(R, BOX[0] - R + 1e-9, 2 * R)
+    ys = np.arange(R, BOX[1] - R + 1e-9, 2 * R)
+    x, y = np.meshgrid(xs, ys, indexing="ij")
+    pos = np.column_stack([x.ravel(), y.ravel(), np.full(x.size, R)])
+    n = len(pos)
+    info = {"slope_failed": failed, "runout_diameters": 5.0 if failed else 0.0}
+    return Bed(spec, pos, np.zeros((n, 3)), np.zeros((n, 3)), np.full(n, R), info)
+
+
+@pytest.mark.parametrize("slope", [0.0, 20.0, 35.0])
+def test_bed_gravity_is_world_gravity_seen_in_the_tilted_frame(slope):
+    g_world = ground_rotation(slope) @ slope_gravity(slope, 9.81)
+    assert g_world == pytest.approx([0.0, 0.0, -9.81], abs=1e-12)
+
+
+def test_world_and_bed_frames_are_inverse_and_the_surface_sits_at_the_floor_plane():
+    ground = DEMGround(_layer_bed(15.0))
+    GripperBench(15.0, ground=ground)
+    p = np.random.default_rng(0).uniform(-0.1, 0.1, (5, 3))
+    assert ground.to_bed(ground.to_world(p)) == pytest.approx(p, abs=1e-15)
+    # the top of the highest grain under the gripper is on the world's floor plane
+    top_bed = ground.c
+    assert ground.to_world(top_bed) == pytest.approx([0, 0, 0], abs=1e-15)
+
+
+def test_mujoco_timestep_is_the_dem_step_and_the_rigid_floor_is_switched_off():
+    ground = DEMGround(_layer_bed())
+    bench = GripperBench(0.0, ground=ground)
+    floor = mujoco.mj_name2id(bench.model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    assert bench.model.opt.timestep == pytest.approx(ground.engine.dt)
+    assert bench.model.geom_contype[floor] == 0 and bench.model.geom_conaffinity[floor] == 0
+
+
+def test_force_and_torque_on_the_bodies_are_minus_those_on_the_particles():
+    """Momentum exchange, checked at every step of a hard landing: the xfrc_applied rows
+    (world frame, torque about each body's COM) sum to minus the particles' load, both the
+    force and the moment about the world origin."""
+    slope = 10.0
+    ground = DEMGround(_layer_bed(slope))
+    bench = GripperBench(slope, ground=ground, clearance=0.001)
+    m, d = bench.model, bench.data
+    checked = 0
+    for k in range(400):
+        d.ctrl[bench.index.load_actuator] = -60.0
+        mujoco.mj_step1(m, d)
+        ground.before_step(m, d)
+        f_p = ground.contacts.fext @ ground.R.T           # on the particles, world frame
+        t_p = ground.contacts.text @ ground.R.T
+        if np.abs(f_p).sum() > 0:
+            # the particle positions the forces were computed at (before the DEM step)
+            x_p = ground.to_world(ground.engine.pos - ground.engine.vel * ground.engine.dt)
+            rows = d.xfrc_applied[ground.bodies]
+            com = d.xipos[ground.bodies]
+            assert rows[:, :3].sum(0) == pytest.approx(-f_p.sum(0), rel=1e-9, abs=1e-9)
+            l_bodies = (rows[:, 3:] + np.cross(com, rows[:, :3])).sum(0)
+            # the moment of the particles' loads; the reaction acts at the contact point, not
+            # at the particle centre: equal within the overlap's lever arm (tiny)
+            l_parts = (t_p + np.cross(x_p, f_p)).sum(0)
+            assert l_bodies == pytest.approx(-l_parts, rel=2e-2, abs=2e-3 * np.abs(f_p).sum())
+            checked += 1
+        mujoco.mj_step2(m, d)
+    assert checked > 50, "the gripper never reached the grains"
+    others = np.setdiff1d(np.arange(m.nbody), ground.bodies)
+    assert not d.xfrc_applied[others].any(), "the plugin wrote rows that are not its own"
+
+
+def test_a_bed_that_failed_when_tilted_is_reported_as_a_slope_failure():
+    with pytest.raises(SlopeFailure, match="failed when tilted to 40 deg"):
+        GripperBench(40.0, ground=DEMGround(_layer_bed(40.0, failed=True)))
+
+
+def test_bed_and_bench_must_agree_on_slope_and_gravity():
+    with pytest.raises(ValueError, match="bed slope 10 deg differs"):
+        GripperBench(0.0, ground=DEMGround(_layer_bed(10.0)))
+    with pytest.raises(ValueError, match="gravity"):
+        GripperBench(0.0, gravity="moon", ground=DEMGround(_layer_bed()))
