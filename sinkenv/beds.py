@@ -50,6 +50,8 @@ from sinkenv.validation import check_range
 FAILURE_RUNOUT = 2.0
 #: overlap guard (delta / r) while the lattice fill lands (impacts of up to ~2 m/s)
 FILL_OVERLAP_LIMIT = 0.4
+#: speed guard while the fill lands, m/s: free fall from the lattice top reaches ~2 m/s
+FILL_MAX_SPEED = 5.0
 
 
 def _code_version() -> str:
@@ -191,7 +193,7 @@ def _fill_and_strike(spec: BedSpec, mat, progress: bool):
     # the lattice rains from up to ~2.5 bed depths: soft (Young-scaled) grains overlap more on
     # impact than the 10 % guard of a resting bed; the guard is back once they have landed
     eng = DEMEngine(pos, rad, fill_mat, box=spec.box, gravity=(0.0, 0.0, -spec.gravity),
-                    max_overlap_ratio=FILL_OVERLAP_LIMIT)
+                    max_overlap_ratio=FILL_OVERLAP_LIMIT, max_speed=FILL_MAX_SPEED)
     info: dict = {"n_filled": int(eng.n)}
     info["settle_fill"] = settle(eng, t_max=3.0, verbose=progress)
     keep = eng.pos[:, 2] + eng.radius <= spec.depth

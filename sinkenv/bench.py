@@ -78,9 +78,13 @@ class DEMSettings:
     def bed_spec(self, soil: str, slope_deg: float, gravity: float):
         from sinkenv.beds import BedSpec
 
+        from sinkenv.dem.materials import load_material
+
         ff = self.fill_friction
         if ff is None:
             ff = calibrated_fill_friction(soil, self.radius)
+        if ff is not None and ff == load_material(soil).friction:
+            ff = None  # the soil's own friction: the same bed as no fill friction
         return BedSpec(soil=soil, radius=self.radius, box=self.box, depth=self.depth,
                        slope_deg=slope_deg, gravity=gravity, seed=self.seed,
                        young_scale=self.young_scale, fill_friction=ff)

@@ -205,19 +205,26 @@ class GripperBench:
 
     def hold_until_settled(self, s: float, min_hold: float, max_hold: float, quiet: float,
                            settle_speed: float) -> float:
-        """Hold load ``s`` until the palm speed stays below ``settle_speed`` for ``quiet`` s."""
+        """Hold load ``s`` until the palm has settled: its mean speed over the last ``quiet``
+        seconds (displacement / ``quiet``) is below ``settle_speed``, after at least
+        ``min_hold`` and at most ``max_hold`` s. A mean over a window, not the instantaneous
+        speed: on grains the palm rattles at the contact scale while it no longer sinks."""
         t0 = self.data.time
         dt = self.model.opt.timestep
-        calm = 0.0
+        window = max(1, int(round(quiet / dt)))
+        z = [self.palm_z]
         k = 0
         while True:
             self._step(s)
             k += 1
-            calm = calm + dt if self.palm_speed < settle_speed else 0.0
+            z.append(self.palm_z)
+            if len(z) > window + 1:
+                z.pop(0)
             held = self.data.time - t0
             if k % self.check_every == 0:
                 self._check()
-            if (held >= min_hold and calm >= quiet) or held >= max_hold:
+            settled = len(z) == window + 1 and abs(z[-1] - z[0]) < settle_speed * window * dt
+            if (held >= min_hold and settled) or held >= max_hold:
                 break
         self._check()
         return self.data.time - t0

@@ -64,6 +64,17 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_calibrate(args: argparse.Namespace) -> int:
+    from sinkenv.bench_calibration import calibrate_fill_friction
+
+    lo, hi = args.bracket
+    out = calibrate_fill_friction(args.soil, _dem_settings(args), entry=args.entry, lo=lo, hi=hi,
+                                  max_evals=args.max_evals, path=args.calibration_file)
+    print(f"{args.soil}: fill friction {out['fill_friction']:.4f} gives {out['sinkage_mm']:.2f} mm "
+          f"at 0 deg (bench {out['target_mm']:.2f} mm), bed packing {out['packing_bulk']}")
+    return 0
+
+
 def _cmd_render(args: argparse.Namespace) -> int:
     import mujoco
 
@@ -176,6 +187,18 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--plot", type=Path, default=None)
     rp.add_argument("--quiet", action="store_true")
     rp.set_defaults(func=_cmd_repose)
+
+    c = sub.add_parser("calibrate", help="fit the bed packing to the 0-degree bench sinkage (DEM)")
+    c.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")
+    c.add_argument("--entry", choices=["slow", "fast"], default="slow")
+    c.add_argument("--bracket", type=lambda t: [float(x) for x in t.split(",")], default=[0.05, 0.65],
+                   help="fill-friction search interval")
+    c.add_argument("--max-evals", type=int, default=6)
+    c.add_argument("--calibration-file", type=Path, default=None)
+    for name in ("radius_mm", "young_scale", "time_compression"):
+        c.add_argument("--" + name.replace("_", "-"), type=float, default=None)
+    c.add_argument("--seed", type=int, default=None)
+    c.set_defaults(func=_cmd_calibrate, fill_friction=None)
 
     r = sub.add_parser("render", help="offscreen PNG of the gripper in its resting pose")
     r.add_argument("--out", type=Path, required=True)

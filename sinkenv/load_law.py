@@ -170,8 +170,8 @@ class SlowEntry:
     ramp: float = 0.2
     min_hold: float = 0.2
     max_hold: float = 3.0
-    quiet: float = 0.1
-    settle_speed: float = 1e-4
+    quiet: float = 0.2
+    settle_speed: float = 2e-4
     levels: tuple[float, ...] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -188,11 +188,12 @@ class SlowEntry:
         object.__setattr__(self, "levels", tuple(lv))
 
     def compressed(self, factor: float) -> SlowEntry:
-        """The same protocol run ``factor`` times faster (times / factor, speeds x factor)."""
+        """The same protocol with its ramps and hold limits ``factor`` times shorter; the
+        settling criterion (palm speed) is kept, so each level is still read at rest."""
         return dataclasses.replace(
             self, law=self.law.compressed(factor), ramp=self.ramp / factor,
             min_hold=self.min_hold / factor, max_hold=self.max_hold / factor,
-            quiet=self.quiet / factor, settle_speed=self.settle_speed * factor)
+            quiet=self.quiet / factor)
 
 
 def bench_peak_load(gravity: str | float = "earth") -> float:

@@ -26,6 +26,7 @@ from sinkenv.coupling.geometry import BOX
 from sinkenv.dem.bed import settle
 from sinkenv.dem.engine import DEMEngine
 from sinkenv.dem.materials import Material, load_material
+from sinkenv.fitting import regula_falsi
 from sinkenv.validation import check_range
 
 
@@ -240,20 +241,7 @@ def calibrate_rolling_friction(soil: str, radius: float = 0.004, lo: float = 0.1
             print(f"  mu_r = {mur:.4f}: {a:.2f} deg (target {target:.1f})", flush=True)
         return a - target
 
-    flo, fhi = f(lo), f(hi)
-    if flo > 0 or fhi < 0:
-        raise RuntimeError(f"{soil}: target {target} deg not bracketed by mu_r in [{lo}, {hi}] "
-                           f"(angles {flo + target:.1f}, {fhi + target:.1f})")
-    while len(evals) < max_evals:
-        mid = lo + (hi - lo) * (-flo) / (fhi - flo)
-        mid = min(max(mid, lo + 0.1 * (hi - lo)), hi - 0.1 * (hi - lo))  # keep away from the ends
-        fm = f(mid)
-        if abs(fm) <= tol_deg:
-            break
-        if fm < 0:
-            lo, flo = mid, fm
-        else:
-            hi, fhi = mid, fm
+    regula_falsi(f, lo, hi, tol_deg, max_evals, what=f"{soil}: the {target} deg repose angle")
     best = min(evals, key=lambda e: abs(e[1] - target))
     return {"soil": soil, "radius_mm": 1e3 * radius, "rolling_friction": best[0],
             "angle_deg": best[1], "target_deg": target, "seeds": list(seeds),

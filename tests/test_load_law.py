@@ -104,3 +104,18 @@ def test_fast_entry_rate_sets_the_ramp():
 def test_bad_load_law_arguments_name_the_parameter(kwargs, name):
     with pytest.raises(ValueError, match=name):
         LoadLaw(**kwargs)
+
+
+def test_a_compressed_protocol_keeps_the_loads_and_divides_the_times():
+    from sinkenv.load_law import FastEntry, LoadLaw, SlowEntry
+
+    law = LoadLaw(gripper_mass=0.74)
+    fast = FastEntry(law, preload_max_hold=1.0).compressed(10.0)
+    assert fast.law.t3 == pytest.approx(0.05)
+    assert fast.law.t4 == pytest.approx(FastEntry(law).law.t4 / 10)
+    assert fast.rate == pytest.approx(FastEntry(law).rate * 10)
+    assert fast.preload_max_hold == pytest.approx(0.1)
+    assert fast.law.s(fast.law.t4) == pytest.approx(law.s(law.t4))
+    slow = SlowEntry(law).compressed(4.0)
+    assert slow.levels == SlowEntry(law).levels
+    assert slow.ramp == pytest.approx(0.05) and slow.settle_speed == SlowEntry(law).settle_speed

@@ -1,0 +1,107 @@
+"""The bench reproduced: every slope, both entries, the Moon and Mars; tables and figures.
+
+Runs (DEM backend, default settings; each finished case saved at once, a rerun resumes):
+- slow entry at 0, 5, ..., 35 deg (the bench's protocol; 0 deg is the calibration point,
+  the rest are predictions);
+- fast entry at 0, 15, 25, 35 deg (slow against fast);
+- regolith under lunar and Martian gravity, and Toyoura under lunar gravity, at 0 deg,
+  slow entry, the same 20 kg robot (peak 66 N x g / 9.81).
+
+    python benchmarks/bench_campaign.py [--out DIR] [--only slow,fast,gravity]
+
+Writes DIR/bench_campaign.json and the figures load_sinkage_slow.png, load_sinkage_fast.png,
+sinkage_vs_slope.png and gravity.png (default DIR: benchmarks/results).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from sinkenv.bench import BenchCase, format_table
+from sinkenv.bench_sim import SlopeFailure
+from sinkenv.io import write_json_atomic
+
+HERE = Path(__file__).resolve().parent
+
+
+def plan(groups: set[str]) -> list[tuple[str, BenchCase]]:
+    cases = []
+    if "slow" in groups:
+        cases += [(f"slow/{s}", BenchCase(slope_deg=s, entry="slow")) for s in range(0, 40, 5)]
+    if "fast" in groups:
+        cases += [(f"fast/{s}", BenchCase(slope_deg=s, entry="fast")) for s in (0, 15, 25, 35)]
+    if "gravity" in groups:
+        cases += [("gravity/regolith/moon", BenchCase(entry="slow", soil="regolith", gravity="moon")),
+                  ("gravity/regolith/mars", BenchCase(entry="slow", soil="regolith", gravity="mars")),
+                  ("gravity/regolith/earth", BenchCase(entry="slow", soil="regolith", gravity="earth")),
+                  ("gravity/toyoura/moon", BenchCase(entry="slow", soil="toyoura", gravity="moon"))]
+    return cases
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=HERE / "results")
+    ap.add_argument("--only", default="slow,fast,gravity")
+    args = ap.parse_args(argv)
+    path = args.out / "bench_campaign.json"
+    done = json.loads(path.read_text()) if path.is_file() else {"cases": {}}
+    todo = plan(set(args.only.split(",")))
+    for key, case in tqdm(todo, desc="campaign", unit="case"):
+        if key in done["cases"]:
+            continue
+        t0 = time.perf_counter()
+        try:
+            d = case.run().as_dict()
+        except SlopeFailure as exc:
+            d = {"slope_deg": case.slope_deg, "entry": case.entry, "slope_failed": True,
+                 "error": str(exc)}
+        except Exception as exc:  # recorded; the campaign goes on
+            d = {"slope_deg": case.slope_deg, "entry": case.entry,
+                 "error": f"{type(exc).__name__}: {exc}"}
+        d["total_wall_s"] = time.perf_counter() - t0
+        done["cases"][key] = d
+        write_json_atomic(path, done)
+        tqdm.write(f"{key}: {d.get('sinkage_mm', d.get('error'))}")
+    report(done["cases"], args.out)
+    return 0
+
+
+def report(cases: dict, out: Path) -> None:
+    from sinkenv.bench_sim import BenchResult, LoadCurve
+    from sinkenv.plots import plot_gravity_comparison, plot_load_sinkage, plot_sinkage_vs_slope
+
+    ok = {k: c for k, c in cases.items() if "sinkage_mm" in c}
+    rows = []
+    for c in ok.values():
+        curve = LoadCurve(load_N=c["curve"]["load_N"],
+                          sinkage_m=[1e-3 * s for s in c["curve"]["sinkage_mm"]])
+        rows.append(BenchResult(c["slope_deg"], c["entry"], c["gravity"], c["backend"],
+                                c["peak_load_N"], 1e-3 * c["sinkage_mm"], curve, 0.0, 0.0, 0.0,
+                                c["wall_s"], c["sim_time_s"], soil=c["soil"]))
+    print(format_table(rows))
+    slow = [c for k, c in ok.items() if k.startswith("slow/")]
+    fast = [c for k, c in ok.items() if k.startswith("fast/")]
+    if slow:
+        print(f"8-slope slow-entry reproduction: {sum(c['wall_s'] for c in slow):.0f} s of runs "
+              f"(+ {sum(c.get('prepare_s', 0) for c in slow):.0f} s loading/building beds)")
+        plot_load_sinkage(slow, out / "load_sinkage_slow.png", title="DEM, slow entry, Toyoura")
+    if fast:
+        plot_load_sinkage(fast, out / "load_sinkage_fast.png", title="DEM, fast entry, Toyoura")
+    if slow or fast:
+        plot_sinkage_vs_slope(slow + fast, out / "sinkage_vs_slope.png")
+    grav = [c for k, c in ok.items() if k.startswith("gravity/")] + \
+        [c for k, c in ok.items() if k == "slow/0"]
+    if len(grav) > 1:
+        plot_gravity_comparison(grav, out / "gravity.png")
+    for k, c in cases.items():
+        if "sinkage_mm" not in c:
+            print(f"{k}: {c.get('error')}")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

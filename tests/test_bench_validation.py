@@ -1,0 +1,35 @@
+"""Bench validation against the published measurements, at the default DEM settings.
+
+Heavy (a cached bed per slope, a minute or two per run on 2 cores): marked ``bench`` and run
+by CI with ``python -m pytest -m bench``. 0 degrees is the calibration point (the bed packing
+was fitted to it); 25 degrees is a prediction.
+"""
+
+import pytest
+
+from sinkenv.bench import BenchCase
+from sinkenv.reference import bench_sinkage
+
+pytestmark = pytest.mark.bench
+
+#: the issue's target: within 10 % of the measured sinkage
+TOLERANCE = 0.10
+
+
+@pytest.mark.parametrize("slope", [0.0, 25.0])
+def test_slow_entry_sinkage_at_66N_is_within_10_percent_of_the_bench(slope):
+    result = BenchCase(slope_deg=slope, entry="slow", backend="dem").run()
+    ref = bench_sinkage()[slope]
+    assert result.sinkage_m == pytest.approx(ref, rel=TOLERANCE), (
+        f"{slope} deg: {1e3 * result.sinkage_m:.2f} mm against the bench's {1e3 * ref:.2f} mm")
+
+
+def test_no_particle_centre_enters_a_gripper_geom_up_to_132N():
+    """The study's simulation let grains through the gripper above 50 N; here the deepest
+    particle-geom overlap over the whole run stays well short of a particle radius."""
+    bench, result = BenchCase(slope_deg=0.0, entry="fast", backend="dem",
+                              peak_load=132.0).simulate()
+    ratio = bench.ground.max_depth_ratio
+    assert result.peak_load_N == 132.0
+    assert ratio < 0.5, f"a grain sank {ratio:.2f} radii into a gripper geom"
+    assert not bench.ground.clipped()
