@@ -1,7 +1,8 @@
 """Convergence study of the DEM bench: which resolution settings change the 66 N sinkage.
 
-One fast-entry case at 0 deg per setting, each setting varied alone around the baseline
-(:class:`sinkenv.bench.DEMSettings` defaults unless ``--baseline-*`` says otherwise):
+One slow-entry case at 0 deg per setting, each setting varied alone around the baseline
+(:class:`sinkenv.bench.DEMSettings` defaults, the bed packing held at the calibrated fill
+friction):
 particle radius, Young's-modulus scaling, load-ramp time compression, domain (box and depth),
 and the bed seed (the noise floor: a different random packing of the same material).
 A setting is *converged* when it changes the sinkage by less than 3 % from the baseline.
@@ -23,18 +24,18 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from sinkenv.bench import BenchCase, DEMSettings
+from sinkenv.bench import BenchCase, DEMSettings, calibrated_fill_friction
 from sinkenv.io import write_json_atomic
 
 HERE = Path(__file__).resolve().parent
 #: setting -> values tried (the baseline's own value is run once, as "baseline")
 GRID = {
+    "seed": [1, 2],
     "time_compression": [5.0, 20.0],
     "young_scale": [0.05, 0.3],
-    "radius": [0.005, 0.0033],
     "depth": [0.07],
     "box": [(0.36, 0.30)],
-    "seed": [1, 2],
+    "radius": [0.005, 0.0033],
 }
 
 
@@ -58,9 +59,11 @@ def main(argv=None) -> int:
     ap.add_argument("--plot", type=Path, default=None)
     ap.add_argument("--only", default=None, help="comma-separated settings to vary")
     ap.add_argument("--slope", type=float, default=0.0)
-    ap.add_argument("--entry", default="fast", choices=("fast", "slow"))
+    ap.add_argument("--entry", default="slow", choices=("fast", "slow"))
     args = ap.parse_args(argv)
-    base = DEMSettings()
+    # the packing is held at the calibrated fill friction of the baseline for every variation
+    ff = calibrated_fill_friction("toyoura", DEMSettings().radius)
+    base = DEMSettings(fill_friction=ff)
     done = json.loads(args.json.read_text()) if args.json.is_file() else {"cases": {}}
     grid = {k: v for k, v in GRID.items() if args.only is None or k in args.only.split(",")}
     todo = [("baseline", None)] + [(k, v) for k, vs in grid.items() for v in vs]

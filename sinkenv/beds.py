@@ -10,10 +10,12 @@ Preparation (each step's criterion stated):
 2. settle under gravity normal to the floor until quiet (:func:`sinkenv.dem.bed.settle`:
    max translational speed < 5 mm/s and rms speed < 1 mm/s at 3 checks 10 ms apart);
 3. strike off: remove every sphere whose top is above ``depth`` (a blade at 100 mm); settle;
-4. tilt (slope > 0), starting from the cached flat bed of the same spec: gravity turns to ``g (-sin theta, 0, -cos theta)`` in the bed frame
-   (downhill -x, :func:`sinkenv.dem.engine.slope_gravity`) and the bed settles again. If
-   surface particles ran downhill by more than ``FAILURE_RUNOUT`` particle diameters, the
-   slope failed (avalanche): the bed is marked ``slope_failed`` and the run-out recorded.
+4. tilt (slope > 0), starting from the cached flat bed of the same spec: gravity turns to
+   ``g (-sin theta, 0, -cos theta)`` in the bed frame (downhill -x,
+   :func:`sinkenv.dem.engine.slope_gravity`) and the bed settles again. If surface particles
+   ran downhill by more than ``FAILURE_RUNOUT`` particle diameters (90th
+   percentile of the surface layer's downhill displacement), the slope failed (avalanche):
+   the bed is marked ``slope_failed`` and the run-out recorded.
 
 Cache: one ``.npz`` per bed, named by a SHA-256 key of everything that changes the bed
 (soil and its parameters, particle size and spread, box, depth, slope, gravity, seed) and
@@ -104,6 +106,9 @@ class BedSpec:
         if self.fill_friction is not None:
             check_range("fill_friction", self.fill_friction, 0.0, 2.0)
         object.__setattr__(self, "box", (float(self.box[0]), float(self.box[1])))
+        for name in ("radius", "polydispersity", "depth", "slope_deg", "young_scale"):
+            object.__setattr__(self, name, float(getattr(self, name)))  # 0 and 0.0: one key
+        object.__setattr__(self, "seed", int(self.seed))
 
     def material(self):
         """The soil's material at this particle size (mu_r recalibrated, see :mod:`sinkenv.soils`)."""
@@ -175,7 +180,9 @@ def build_bed(spec: BedSpec, progress: bool = False, cache_dir=None) -> Bed:
         after = eng.pos[eng.slots_of(ids)]
         runout = np.quantile(-(after[:, 0] - before[:, 0]), 0.9) / (2 * spec.radius)
         info["runout_diameters"] = float(runout)
-        info["slope_failed"] = bool(runout > FAILURE_RUNOUT or not info["settle_tilt"]["quiet"])
+        # failure = the surface ran out; a bed that is still creeping somewhere after t_max
+        # (a few rattlers above 5 mm/s) but did not run out is recorded, not failed
+        info["slope_failed"] = bool(runout > FAILURE_RUNOUT)
     pf = packing_fraction(eng.pos, eng.radius, spec.box)
     bulk = pf["bulk"] if math.isfinite(pf["bulk"]) else None  # None: box too small for a core
     info.update({"packing_bulk": bulk, "packing_overall": pf["overall"],

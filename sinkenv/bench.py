@@ -85,8 +85,9 @@ class DEMSettings:
             ff = calibrated_fill_friction(soil, self.radius)
         if ff is not None and ff == load_material(soil).friction:
             ff = None  # the soil's own friction: the same bed as no fill friction
-        return BedSpec(soil=soil, radius=self.radius, box=self.box, depth=self.depth,
-                       slope_deg=slope_deg, gravity=gravity, seed=self.seed,
+        return BedSpec(soil=soil, radius=float(self.radius), box=self.box,
+                       depth=float(self.depth), slope_deg=float(slope_deg),
+                       gravity=float(gravity), seed=int(self.seed),
                        young_scale=self.young_scale, fill_friction=ff)
 
 
@@ -106,6 +107,7 @@ class BenchCase:
 
     def __post_init__(self) -> None:
         check_range("slope_deg", self.slope_deg, 0.0, 45.0, "deg")
+        object.__setattr__(self, "slope_deg", float(self.slope_deg))  # 0 and 0.0: one bed key
         if self.entry not in ENTRIES:
             raise ValueError(f"entry must be one of {ENTRIES}, got {self.entry!r}")
         if self.backend not in BACKENDS:

@@ -46,14 +46,16 @@ def calibrate_fill_friction(soil: str = "toyoura", settings: DEMSettings | None 
                             path: Path | None = None, progress: bool = True) -> dict:
     """Fit ``fill_friction`` so the 0-degree sinkage at 66 N matches the bench (within
     ``tol``, relative); records every evaluation in ``path`` (default the installed
-    ``bench_calibration.json``) and returns the entry."""
+    ``bench_calibration.json``) and returns the entry. If even the bracket's ends do not
+    reach the target (the packing knob saturates), the end closest to it is kept and the
+    entry says ``"saturated": true``."""
     settings = settings or DEMSettings()
     path = Path(path) if path is not None else bench_calibration_path()
     target = bench_sinkage()[0.0]
     key = calibration_key(soil, settings.radius)
     table = json.loads(path.read_text()) if path.is_file() else {"entries": {}, "progress": {}}
     table.setdefault("progress", {})
-    fixed = asdict(replace(settings, fill_friction=None))
+    fixed = json.loads(json.dumps(asdict(replace(settings, fill_friction=None))))  # as stored
     prog = table["progress"].get(key)
     if prog is None or prog.get("settings") != fixed or prog.get("entry") != entry:
         prog = {"settings": fixed, "entry": entry, "evaluations": []}
@@ -73,14 +75,24 @@ def calibrate_fill_friction(soil: str = "toyoura", settings: DEMSettings | None 
                   f"(target {1e3 * target:.2f})", flush=True)
         return res.sinkage_m / target - 1.0
 
-    ff, resid = regula_falsi(f, lo, hi, tol, max_evals, evals,
-                             what=f"{soil}: the {1e3 * target:.2f} mm flat-ground sinkage")
+    saturated = False
+    try:
+        ff, resid = regula_falsi(f, lo, hi, tol, max_evals, evals,
+                                 what=f"{soil}: the {1e3 * target:.2f} mm flat-ground sinkage")
+    except RuntimeError:
+        # the knob saturates before the target: keep the bracket end closest to it, say so
+        saturated = True
+        ff = min((e["fill_friction"] for e in prog["evaluations"] if e["fill_friction"] in (lo, hi)),
+                 key=lambda x: abs(next(e["sinkage_mm"] for e in prog["evaluations"]
+                                        if e["fill_friction"] == x) - 1e3 * target))
     best = next(e for e in prog["evaluations"] if e["fill_friction"] == ff)
+    saturated = saturated and abs(best["sinkage_mm"] / (1e3 * target) - 1.0) > tol
     entry_out = {
         "soil": soil, "radius_mm": 1e3 * settings.radius, "fill_friction": ff,
         "sinkage_mm": best["sinkage_mm"], "target_mm": 1e3 * target,
         "packing_bulk": best["packing_bulk"], "entry": entry, "settings": fixed,
         "fitted_to": "bench slow-entry sinkage at 66 N, 0 deg (12.98 mm) only",
+        "saturated": saturated,
         "evaluations": prog["evaluations"], "command": " ".join(["sinkenv", *sys.argv[1:]]),
         "commit": _commit(),
     }

@@ -12,7 +12,7 @@ from sinkenv.cli import main
 
 def test_bench_prints_table_and_writes_json(tmp_path, capsys):
     out = tmp_path / "bench.json"
-    assert main(["bench", "--slopes", "0,15", "--json", str(out), "--quiet"]) == 0
+    assert main(["bench", "--backend", "rigid", "--slopes", "0,15", "--json", str(out), "--quiet"]) == 0
     text = capsys.readouterr().out
     assert "sinkage mm" in text and "12.98" in text  # the reference column at 0 deg
     cases = json.loads(out.read_text())["cases"]
@@ -26,7 +26,7 @@ def test_bench_prints_table_and_writes_json(tmp_path, capsys):
 
 def test_bench_plot_is_written(tmp_path):
     png = tmp_path / "curves.png"
-    assert main(["bench", "--slopes", "0", "--plot", str(png), "--quiet"]) == 0
+    assert main(["bench", "--backend", "rigid", "--slopes", "0", "--plot", str(png), "--quiet"]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -35,12 +35,23 @@ def test_bench_plot_is_written(tmp_path):
     (["bench", "--gravity", "pluto"], "gravity"),
     (["bench", "--gravity", "-3"], "gravity"),
     (["bench", "--peak-load", "nan"], "peak_load"),
-    (["bench", "--timestep", "0.01"], "timestep"),
+    (["bench", "--backend", "rigid", "--timestep", "0.01"], "timestep"),
+    (["bench", "--young-scale", "5"], "young_scale"),
+    (["bench", "--radius-mm", "0.1"], "radius"),
+    (["bench", "--time-compression", "0"], "time_compression"),
 ])
 def test_bad_input_exits_nonzero_with_a_message(args, needle, capsys):
     assert main(args) == 2
     err = capsys.readouterr().err
     assert needle in err and "Traceback" not in err
+
+
+def test_slopes_all_means_every_bench_slope():
+    from sinkenv.cli import build_parser
+
+    args = build_parser().parse_args(["bench", "--slopes", "all"])
+    assert args.slopes == [0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0]
+    assert args.backend == "dem"
 
 
 def test_console_entry_point_runs_as_module():
