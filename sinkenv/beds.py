@@ -10,9 +10,10 @@ Preparation (each step's criterion stated):
 2. settle under gravity normal to the floor until quiet (:func:`sinkenv.dem.bed.settle`:
    max translational speed < 5 mm/s and rms speed < 1 mm/s at 3 checks 10 ms apart);
 3. strike off: remove every sphere whose top is above ``depth`` (a blade at 100 mm); settle;
-4. tilt (slope > 0), starting from the cached flat bed of the same spec: gravity turns to
+4. rest: starting from the cached struck-off bed of the same spec, gravity turns to
    ``g (-sin theta, 0, -cos theta)`` in the bed frame (downhill -x,
-   :func:`sinkenv.dem.engine.slope_gravity`) and the bed settles again. If surface particles
+   :func:`sinkenv.dem.engine.slope_gravity`; unchanged on flat ground) and the bed rests for
+   exactly ``rest_time`` (:data:`REST_TIME`), the same for every slope. If surface particles
    ran downhill by more than ``FAILURE_RUNOUT`` particle diameters (90th
    percentile of the surface layer's downhill displacement), the slope failed (avalanche):
    the bed is marked ``slope_failed`` and the run-out recorded.
@@ -50,6 +51,10 @@ from sinkenv.validation import check_range
 
 #: run-out (in particle diameters) of the surface layer beyond which a tilted bed has failed
 FAILURE_RUNOUT = 2.0
+#: duration of the final rest under the final gravity (tilted or not), s: the same for every
+#: bed, because a loose bed keeps compacting while it rests (3 s more stiffened the flat bed's
+#: sinkage by 11 %): beds of different slopes must have the same age
+REST_TIME = 0.5
 #: overlap guard (delta / r) while the lattice fill lands (impacts of up to ~2 m/s)
 FILL_OVERLAP_LIMIT = 0.4
 #: speed guard while the fill lands, m/s: free fall from the lattice top reaches ~2 m/s
@@ -90,6 +95,7 @@ class BedSpec:
     young_scale: float = 1.0
     rolling_friction: float | None = None
     fill_friction: float | None = None
+    rest_time: float = REST_TIME
 
     def __post_init__(self) -> None:
         load_material(self.soil)
@@ -104,9 +110,10 @@ class BedSpec:
         if self.rolling_friction is not None:
             check_range("rolling_friction", self.rolling_friction, 0.0, 2.0)
         if self.fill_friction is not None:
-            check_range("fill_friction", self.fill_friction, 0.0, 2.0)
+            check_range("fill_friction", self.fill_friction, 0.0, 5.0)
         object.__setattr__(self, "box", (float(self.box[0]), float(self.box[1])))
-        for name in ("radius", "polydispersity", "depth", "slope_deg", "young_scale"):
+        check_range("rest_time", self.rest_time, 0.0, 10.0, "s")
+        for name in ("radius", "polydispersity", "depth", "slope_deg", "young_scale", "rest_time"):
             object.__setattr__(self, name, float(getattr(self, name)))  # 0 and 0.0: one key
         object.__setattr__(self, "seed", int(self.seed))
 
@@ -157,31 +164,32 @@ def _surface_ids(pos: np.ndarray, radius: np.ndarray, box, cell: float) -> np.nd
 
 
 def build_bed(spec: BedSpec, progress: bool = False, cache_dir=None) -> Bed:
-    """Fill, settle, strike off, settle, and tilt (see the module docstring).
+    """Fill, settle, strike off, settle, then rest (tilted if sloped): see the module docstring.
 
-    A tilted bed starts from the flat bed of the same spec (prepared through the cache in
-    ``cache_dir``), so the slopes of one campaign share one fill."""
+    The rest stage starts from the struck-off flat bed of the same spec (prepared through the
+    cache in ``cache_dir``, as the spec with ``rest_time = 0``), so every slope of a campaign
+    shares one fill, and every final bed, flat or tilted, has rested for the same time."""
     mat = spec.material()
-    if spec.slope_deg > 0.0:
-        flat = prepare_bed(replace(spec, slope_deg=0.0), cache_dir, progress=progress)
-        eng = flat.engine()
-        info = {k: flat.info[k] for k in ("n_filled", "settle_fill", "n_struck_off",
-                                           "settle_strike") if k in flat.info}
-    else:
+    if spec.rest_time == 0.0 and spec.slope_deg == 0.0:
         eng, info = _fill_and_strike(spec, mat, progress)
+    else:
+        base = prepare_bed(replace(spec, slope_deg=0.0, rest_time=0.0), cache_dir,
+                           progress=progress)
+        eng = base.engine()
+        info = {k: base.info[k] for k in ("n_filled", "settle_fill", "n_struck_off",
+                                           "settle_strike") if k in base.info}
     info["slope_failed"] = False
     info["runout_diameters"] = 0.0
-    if spec.slope_deg > 0.0:
+    if spec.rest_time > 0.0:
         surf = _surface_ids(eng.pos, eng.radius, spec.box, 4 * spec.radius)
         ids = eng.ids[surf].copy()
         before = eng.pos[surf].copy()
         eng.gravity = slope_gravity(spec.slope_deg, spec.gravity)
-        info["settle_tilt"] = settle(eng, t_max=3.0, verbose=progress)
+        info["rest"] = settle(eng, t_min=spec.rest_time, t_max=spec.rest_time, verbose=progress)
         after = eng.pos[eng.slots_of(ids)]
         runout = np.quantile(-(after[:, 0] - before[:, 0]), 0.9) / (2 * spec.radius)
         info["runout_diameters"] = float(runout)
-        # failure = the surface ran out; a bed that is still creeping somewhere after t_max
-        # (a few rattlers above 5 mm/s) but did not run out is recorded, not failed
+        # failure = the surface ran out downhill
         info["slope_failed"] = bool(runout > FAILURE_RUNOUT)
     pf = packing_fraction(eng.pos, eng.radius, spec.box)
     bulk = pf["bulk"] if math.isfinite(pf["bulk"]) else None  # None: box too small for a core

@@ -22,6 +22,7 @@ import time
 from dataclasses import asdict, replace
 from pathlib import Path
 
+from sinkenv.beds import CODE_VERSION
 from sinkenv.bench import BenchCase, DEMSettings, bench_calibration_path, calibrated_fill_friction
 from sinkenv.fitting import regula_falsi
 from sinkenv.io import write_json_atomic
@@ -57,8 +58,9 @@ def calibrate_fill_friction(soil: str = "toyoura", settings: DEMSettings | None 
     table.setdefault("progress", {})
     fixed = json.loads(json.dumps(asdict(replace(settings, fill_friction=None))))  # as stored
     prog = table["progress"].get(key)
-    if prog is None or prog.get("settings") != fixed or prog.get("entry") != entry:
-        prog = {"settings": fixed, "entry": entry, "evaluations": []}
+    if (prog is None or prog.get("settings") != fixed or prog.get("entry") != entry
+            or prog.get("bed_code") != CODE_VERSION):  # other settings or bed code: start over
+        prog = {"settings": fixed, "entry": entry, "bed_code": CODE_VERSION, "evaluations": []}
     evals = [(e["fill_friction"], e["sinkage_mm"] / (1e3 * target) - 1.0) for e in prog["evaluations"]]
 
     def f(ff: float) -> float:
@@ -91,6 +93,7 @@ def calibrate_fill_friction(soil: str = "toyoura", settings: DEMSettings | None 
         "soil": soil, "radius_mm": 1e3 * settings.radius, "fill_friction": ff,
         "sinkage_mm": best["sinkage_mm"], "target_mm": 1e3 * target,
         "packing_bulk": best["packing_bulk"], "entry": entry, "settings": fixed,
+        "bed_code": CODE_VERSION,
         "fitted_to": "bench slow-entry sinkage at 66 N, 0 deg (12.98 mm) only",
         "saturated": saturated,
         "evaluations": prog["evaluations"], "command": " ".join(["sinkenv", *sys.argv[1:]]),

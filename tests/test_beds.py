@@ -41,7 +41,8 @@ def test_key_changes_with_everything_that_changes_the_bed():
     variants = [BedSpec(**{**SMALL, "seed": 4}), BedSpec(**{**SMALL, "radius": 0.0035}),
                 BedSpec(**SMALL, soil="regolith"), BedSpec(**SMALL, slope_deg=10.0),
                 BedSpec(**SMALL, gravity="moon"), BedSpec(**SMALL, young_scale=0.1),
-                BedSpec(**SMALL, rolling_friction=0.3), BedSpec(**SMALL, polydispersity=0.0)]
+                BedSpec(**SMALL, rolling_friction=0.3), BedSpec(**SMALL, polydispersity=0.0),
+                BedSpec(**SMALL, fill_friction=1.0), BedSpec(**SMALL, rest_time=0.2)]
     keys = {v.key() for v in variants}
     assert base.key() not in keys and len(keys) == len(variants)
 
@@ -75,6 +76,16 @@ def test_cache_of_another_spec_is_not_trusted(flat_bed, tmp_path):
     assert bed.spec == other
 
 
+def test_flat_and_tilted_beds_rest_equally_long_from_one_struck_off_bed(flat_bed, tmp_path):
+    cache, flat = flat_bed
+    tilted = prepare_bed(BedSpec(**SMALL, slope_deg=10.0), cache_dir=cache)
+    base = prepare_bed(BedSpec(**SMALL, rest_time=0.0), cache_dir=cache)
+    for bed in (flat, tilted):
+        assert bed.info["rest"]["time"] == pytest.approx(bed.spec.rest_time, abs=0.011)
+        assert bed.info["n_filled"] == base.info["n_filled"] and bed.n == base.n
+    assert "rest" not in base.info
+
+
 def test_slope_beyond_the_repose_angle_is_reported_as_a_failure(flat_bed):
     steep = build_bed(BedSpec(**SMALL, slope_deg=60.0))
     assert steep.info["slope_failed"] and steep.info["runout_diameters"] > 2.0
@@ -93,7 +104,8 @@ def test_concurrent_workers_prepare_one_valid_bed(tmp_path):
     with ctx.Pool(2) as pool:
         sums = pool.map(_prepare, [tmp_path, tmp_path])
     assert sums[0] == sums[1]
-    assert len(list(tmp_path.glob("*.npz"))) == 1
+    # one final bed and the one struck-off bed it rested from
+    assert len(list(tmp_path.glob("*.npz"))) == 2
 
 
 @pytest.mark.parametrize("kw,name", [(dict(radius=-1.0), "radius"), (dict(slope_deg=75.0), "slope_deg"),

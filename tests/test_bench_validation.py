@@ -33,3 +33,21 @@ def test_no_particle_centre_enters_a_gripper_geom_up_to_132N():
     assert result.peak_load_N == 132.0
     assert ratio < 0.5, f"a grain sank {ratio:.2f} radii into a gripper geom"
     assert not bench.ground.clipped()
+
+
+def test_render_bed_shows_the_gripper_sunk_in_sand(tmp_path):
+    import matplotlib.image
+    import numpy as np
+
+    from sinkenv.cli import main
+    from sinkenv.render import SAND_RGBA
+
+    png = tmp_path / "bed.png"
+    assert main(["render", "--bed", "--out", str(png), "--width", "480", "--height", "360"]) == 0
+    img = matplotlib.image.imread(png)[..., :3]
+    light, dark = SAND_RGBA[0][:3], SAND_RGBA[1][:3]
+    # grains: pixels between the two sand colours (lit or shaded); phalanges: near white
+    sandy = (np.abs(img - 0.5 * (light + dark)) < 0.25).all(axis=-1)
+    white = (img > 0.85).all(axis=-1)
+    assert sandy.mean() > 0.2, "no bed in the picture"
+    assert white.mean() > 0.002, "no gripper in the picture"
