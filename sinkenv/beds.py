@@ -213,8 +213,11 @@ def _fill_and_strike(spec: BedSpec, mat, progress: bool):
     info["settle_fill"] = settle(eng, t_max=3.0, verbose=progress)
     keep = eng.pos[:, 2] + eng.radius <= spec.depth
     info["n_struck_off"] = int((~keep).sum())
+    # a new engine: the contacts lose their tangential history (and, with a fill friction,
+    # change friction), so the packing readjusts once: the fill's guards hold for this settle
     eng = DEMEngine(eng.pos[keep], eng.radius[keep], mat, box=spec.box,
-                    gravity=(0.0, 0.0, -spec.gravity), vel=eng.vel[keep], omega=eng.omega[keep])
+                    gravity=(0.0, 0.0, -spec.gravity), vel=eng.vel[keep], omega=eng.omega[keep],
+                    max_overlap_ratio=FILL_OVERLAP_LIMIT, max_speed=FILL_MAX_SPEED)
     info["settle_strike"] = settle(eng, t_max=1.0, verbose=progress)
     return eng, info
 

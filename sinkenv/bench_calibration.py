@@ -24,7 +24,7 @@ from pathlib import Path
 
 from sinkenv.beds import CODE_VERSION
 from sinkenv.bench import BenchCase, DEMSettings, bench_calibration_path, calibrated_fill_friction
-from sinkenv.fitting import regula_falsi
+from sinkenv.fitting import NotBracketed, regula_falsi
 from sinkenv.io import write_json_atomic
 from sinkenv.reference import bench_sinkage
 
@@ -81,7 +81,7 @@ def calibrate_fill_friction(soil: str = "toyoura", settings: DEMSettings | None 
     try:
         ff, resid = regula_falsi(f, lo, hi, tol, max_evals, evals,
                                  what=f"{soil}: the {1e3 * target:.2f} mm flat-ground sinkage")
-    except RuntimeError:
+    except NotBracketed:
         # the knob saturates before the target: keep the bracket end closest to it, say so
         saturated = True
         ff = min((e["fill_friction"] for e in prog["evaluations"] if e["fill_friction"] in (lo, hi)),

@@ -5,6 +5,10 @@ from __future__ import annotations
 from collections.abc import Callable
 
 
+class NotBracketed(RuntimeError):
+    """The search interval does not contain the root."""
+
+
 def regula_falsi(f: Callable[[float], float], lo: float, hi: float, tol: float,
                  max_evals: int, evals: list[tuple[float, float]] | None = None,
                  what: str = "target") -> tuple[float, float]:
@@ -13,7 +17,7 @@ def regula_falsi(f: Callable[[float], float], lo: float, hi: float, tol: float,
     Stops when ``|f| <= tol`` or after ``max_evals`` evaluations; new points stay at least
     10 % of the bracket away from its ends (so a flat end cannot stall it). ``evals``
     collects every ``(x, f(x))``; pre-filled entries are reused instead of re-evaluated
-    (a resumed calibration). Raises RuntimeError if ``[lo, hi]`` does not bracket the root.
+    (a resumed calibration). Raises :class:`NotBracketed` if ``[lo, hi]`` does not bracket the root.
     """
     evals = [] if evals is None else evals
     known = dict(evals)
@@ -28,7 +32,7 @@ def regula_falsi(f: Callable[[float], float], lo: float, hi: float, tol: float,
 
     flo, fhi = g(lo), g(hi)
     if flo > 0 or fhi < 0:
-        raise RuntimeError(f"{what} not bracketed by [{lo}, {hi}] (residuals {flo:.4g}, {fhi:.4g})")
+        raise NotBracketed(f"{what} not bracketed by [{lo}, {hi}] (residuals {flo:.4g}, {fhi:.4g})")
     while len(known) < max_evals:
         mid = lo + (hi - lo) * (-flo) / (fhi - flo)
         mid = min(max(mid, lo + 0.1 * (hi - lo)), hi - 0.1 * (hi - lo))
