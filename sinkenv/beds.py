@@ -10,13 +10,14 @@ Preparation (each step's criterion stated):
 2. settle under gravity normal to the floor until quiet (:func:`sinkenv.dem.bed.settle`:
    max translational speed < 5 mm/s and rms speed < 1 mm/s at 3 checks 10 ms apart);
 3. strike off: remove every sphere whose top is above ``depth`` (a blade at 100 mm); settle;
-4. rest: starting from the cached struck-off bed of the same spec, gravity turns to
-   ``g (-sin theta, 0, -cos theta)`` in the bed frame (downhill -x,
-   :func:`sinkenv.dem.engine.slope_gravity`; unchanged on flat ground) and the bed rests for
-   exactly ``rest_time`` (:data:`REST_TIME`), the same for every slope. If surface particles
-   ran downhill by more than ``FAILURE_RUNOUT`` particle diameters (90th
-   percentile of the surface layer's downhill displacement), the slope failed (avalanche):
-   the bed is marked ``slope_failed`` and the run-out recorded.
+4. tilt and rest: starting from the cached struck-off bed of the same spec, gravity turns
+   gradually (:data:`TILT_RATE`) to ``g (-sin theta, 0, -cos theta)`` in the bed frame
+   (downhill -x, :func:`sinkenv.dem.engine.slope_gravity`; unchanged on flat ground), then
+   the bed rests for exactly ``rest_time`` (:data:`REST_TIME`), the same for every slope.
+   If surface particles ran downhill (over the tilt and the rest) by more than
+   ``FAILURE_RUNOUT`` particle diameters (90th percentile of the surface layer's downhill
+   displacement), the slope failed (avalanche): the bed is marked ``slope_failed`` and the
+   run-out recorded.
 
 Cache: one ``.npz`` per bed, named by a SHA-256 key of everything that changes the bed
 (soil and its parameters, particle size and spread, box, depth, slope, gravity, seed) and
@@ -55,6 +56,8 @@ FAILURE_RUNOUT = 2.0
 #: bed, because a loose bed keeps compacting while it rests (3 s more stiffened the flat bed's
 #: sinkage by 11 %): beds of different slopes must have the same age
 REST_TIME = 0.5
+#: how fast a bed is tilted to its slope, deg/s (see :func:`_tilt`)
+TILT_RATE = 20.0
 #: overlap guard (delta / r) while the lattice fill lands (impacts of up to ~2 m/s)
 FILL_OVERLAP_LIMIT = 0.4
 #: speed guard while the fill lands, m/s: free fall from the lattice top reaches ~2 m/s
@@ -184,7 +187,7 @@ def build_bed(spec: BedSpec, progress: bool = False, cache_dir=None) -> Bed:
         surf = _surface_ids(eng.pos, eng.radius, spec.box, 4 * spec.radius)
         ids = eng.ids[surf].copy()
         before = eng.pos[surf].copy()
-        eng.gravity = slope_gravity(spec.slope_deg, spec.gravity)
+        info["tilt_time"] = _tilt(eng, spec.slope_deg, spec.gravity)
         info["rest"] = settle(eng, t_min=spec.rest_time, t_max=spec.rest_time, verbose=progress)
         after = eng.pos[eng.slots_of(ids)]
         runout = np.quantile(-(after[:, 0] - before[:, 0]), 0.9) / (2 * spec.radius)
@@ -198,6 +201,19 @@ def build_bed(spec: BedSpec, progress: bool = False, cache_dir=None) -> Bed:
     order = np.argsort(eng.ids, kind="stable")  # store in a canonical order
     return Bed(spec, eng.pos[order].copy(), eng.vel[order].copy(), eng.omega[order].copy(),
                eng.radius[order].copy(), info)
+
+
+def _tilt(eng: DEMEngine, slope_deg: float, g: float) -> float:
+    """Turn gravity to ``slope_deg`` at :data:`TILT_RATE`, a step per 0.5 deg, as the bench's
+    sandbox was inclined: slowly. (Turned at once, gravity's new sideways component shakes a
+    loose bed: a 10-degree jump and back stiffened the flat bed's sinkage by 23 %, and 30
+    degrees avalanched.) Returns the simulated time taken, s."""
+    n = max(1, int(math.ceil(slope_deg / 0.5)))
+    per = max(1, int(round(slope_deg / TILT_RATE / n / eng.dt)))
+    for k in range(1, n + 1):
+        eng.gravity = slope_gravity(slope_deg * k / n, g)
+        eng.step(per)
+    return n * per * eng.dt
 
 
 def _fill_and_strike(spec: BedSpec, mat, progress: bool):
