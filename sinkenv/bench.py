@@ -15,7 +15,7 @@ from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
-from sinkenv.bench_sim import BenchResult, GripperBench, RigidFloor
+from sinkenv.bench_sim import BenchResult, GripperBench, LoadCurve, RigidFloor
 from sinkenv.constants import SAND_DEPTH, SANDBOX, gravity_value
 from sinkenv.load_law import FastEntry, SlowEntry, bench_peak_load
 from sinkenv.reference import bench_sinkage
@@ -54,7 +54,10 @@ class DEMSettings:
     (quasi-static as long as the sinkage does not change); ``box``/``depth``: the domain
     (default the bench sandbox); ``fill_friction``: the packing knob of the bed preparation
     (None: the calibrated value, :func:`calibrated_fill_friction`); ``substeps``: DEM steps
-    per MuJoCo step.
+    per MuJoCo step; ``footprints``: offsets (m, along the bed's x) of the gripper's
+    placements on the bed; a case's sinkage is their mean (one bed's sinkage scatters by
+    about +-5 % with where the gripper stands, more than the 3 % the settings are converged
+    to).
     """
 
     radius: float = 0.004
@@ -65,8 +68,14 @@ class DEMSettings:
     seed: int = 0
     fill_friction: float | None = None
     substeps: int = 1
+    footprints: tuple[float, ...] = (-0.03, 0.0, 0.03)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "footprints", tuple(float(x) for x in self.footprints))
+        if not self.footprints:
+            raise ValueError("footprints must hold at least one offset")
+        for x in self.footprints:
+            check_range("footprints[i]", x, -0.06, 0.06, "m")
         check_range("radius", self.radius, 1e-3, 0.01, "m")
         check_range("young_scale", self.young_scale, 0.01, 1.0)
         check_range("time_compression", self.time_compression, 1.0, 100.0)
@@ -118,23 +127,30 @@ class BenchCase:
         if self.peak_load is not None:
             check_range("peak_load", self.peak_load, 5.0, 1000.0, "N")
 
-    def ground(self, progress: bool = False):
-        """The ground model of this case (the DEM bed is prepared through the cache)."""
+    def ground(self, progress: bool = False, offset: float = 0.0):
+        """The ground model of this case (the DEM bed is prepared through the cache);
+        ``offset`` moves the footprint along the bed's x axis, m."""
         if self.backend == "rigid":
             return RigidFloor()
         from sinkenv.coupling.dem_ground import DEMGround
 
         spec = self.dem.bed_spec(self.soil, self.slope_deg, self.gravity)
-        return DEMGround(spec, substeps=self.dem.substeps, progress=progress)
+        return DEMGround(spec, substeps=self.dem.substeps, progress=progress,
+                         offset=(offset, 0.0))
 
     def run(self, progress: bool = False) -> BenchResult:
-        """Run the case; the load-sinkage result."""
-        return self.simulate(progress)[1]
+        """Run the case; on the DEM, the mean over the footprints of :class:`DEMSettings`
+        (the sinkage, and the curve at each load level of the first footprint)."""
+        if self.backend != "dem" or len(self.dem.footprints) == 1:
+            return self.simulate(progress, self.dem.footprints[0])[1]
+        results = [self.simulate(progress, dx)[1] for dx in self.dem.footprints]
+        return _mean_result(results, self.dem.footprints)
 
-    def simulate(self, progress: bool = False) -> tuple[GripperBench, BenchResult]:
-        """Run the case; (the bench in its final state, the result)."""
+    def simulate(self, progress: bool = False,
+                 offset: float = 0.0) -> tuple[GripperBench, BenchResult]:
+        """Run the case on one footprint; (the bench in its final state, the result)."""
         t0 = time.perf_counter()
-        ground = self.ground(progress)
+        ground = self.ground(progress, offset)
         prep = time.perf_counter() - t0
         bench = GripperBench(self.slope_deg, self.gravity, ground=ground, timestep=self.timestep)
         peak = self.peak_load if self.peak_load is not None else bench_peak_load(self.gravity)
@@ -154,6 +170,30 @@ class BenchCase:
         result.extras["prepare_s"] = prep
         result.extras["time_compression"] = k
         return bench, result
+
+
+def _mean_result(results: list[BenchResult], offsets) -> BenchResult:
+    """One result from several footprints: mean sinkage, mean curve on the first one's loads."""
+    import numpy as np
+
+    first = results[0]
+    loads = np.asarray(first.curve.load_N)
+    curves = [np.interp(loads, r.curve.load_N, r.curve.sinkage_m) for r in results]
+    mean = np.mean(curves, axis=0)
+    sinks = np.array([r.sinkage_m for r in results])
+    out = replace(first, sinkage_m=float(sinks.mean()),
+                  curve=LoadCurve(time_s=list(first.curve.time_s), load_N=list(loads),
+                                  sinkage_m=[float(v) for v in mean]),
+                  wall_s=float(sum(r.wall_s for r in results)),
+                  sim_time_s=float(sum(r.sim_time_s for r in results)), extras=dict(first.extras))
+    out.extras.update({
+        "footprint_offsets_mm": [1e3 * o for o in offsets],
+        "footprint_sinkage_mm": [1e3 * v for v in sinks],
+        "footprint_std_mm": float(1e3 * sinks.std(ddof=1)),
+        "max_geom_depth_ratio": max(r.extras.get("max_geom_depth_ratio", 0.0) for r in results),
+        "clipped": any(r.extras.get("clipped", False) for r in results),
+        "prepare_s": sum(r.extras.get("prepare_s", 0.0) for r in results)})
+    return out
 
 
 def reference_row(result: BenchResult) -> tuple[float | None, float | None]:

@@ -27,7 +27,7 @@ once ``substeps * dt`` exceeds the joint springs' own limit (:func:`sinkenv.mode
 Frames: the world is the MuJoCo bench's (z vertical, the ground tilted by ``-theta`` about y,
 :func:`sinkenv.model.ground_quat`); the bed is the DEM's box frame. ``p_world = R (p_bed - c)``
 with ``R`` the ground's rotation and ``c`` the bed point that sits at the world origin: the
-centre of the box at the height of the highest particle top under the gripper, so the
+centre of the box (plus ``offset``) at the height of the highest particle top under the gripper, so the
 rigid-floor placement (lowest geom ``clearance`` above the floor plane) clears every grain.
 """
 
@@ -65,14 +65,17 @@ class DEMGround:
     ``bed`` is a prepared :class:`~sinkenv.beds.Bed` or a :class:`~sinkenv.beds.BedSpec`
     (prepared through the on-disk cache). The bed's slope must be the bench's. ``substeps``
     DEM steps are taken per MuJoCo step (MuJoCo's timestep is set to ``substeps * dt``).
+    ``offset`` (m) moves the footprint from the box centre along the bed's x and y.
     ``engine_kw`` go to :class:`~sinkenv.dem.engine.DEMEngine` (e.g. ``dt``).
     """
 
     name = "dem"
 
     def __init__(self, bed: Bed | BedSpec, substeps: int = 1, cache_dir=None,
-                 progress: bool = False, **engine_kw):
+                 progress: bool = False, offset: tuple[float, float] = (0.0, 0.0),
+                 **engine_kw):
         check_range("substeps", substeps, 1, 1000)
+        self.offset = (float(offset[0]), float(offset[1]))
         self.substeps = int(substeps)
         self.bed = bed if isinstance(bed, Bed) else prepare_bed(bed, cache_dir, progress=progress)
         engine_kw.setdefault("max_overlap_ratio", MAX_OVERLAP_RATIO)
@@ -135,7 +138,7 @@ class DEMGround:
         """Bed point placed at the world origin: box centre, top of the highest grain under
         the gripper's footprint."""
         e, (lx, ly) = self.engine, self.bed.spec.box
-        cx, cy = 0.5 * lx, 0.5 * ly
+        cx, cy = 0.5 * lx + self.offset[0], 0.5 * ly + self.offset[1]
         under = (e.pos[:, 0] - cx) ** 2 + (e.pos[:, 1] - cy) ** 2 < FOOTPRINT_RADIUS**2
         top = e.pos[under, 2] + e.radius[under] if under.any() else e.pos[:, 2] + e.radius
         return np.array([cx, cy, float(top.max())])
