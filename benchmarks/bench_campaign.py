@@ -4,8 +4,8 @@ Runs (DEM backend, default settings; each finished case saved at once, a rerun r
 - slow entry at 0, 5, ..., 35 deg (the bench's protocol; 0 deg is the calibration point,
   the rest are predictions);
 - fast entry at 0, 15, 25, 35 deg (slow against fast);
-- regolith under lunar and Martian gravity, and Toyoura under lunar gravity, at 0 deg,
-  slow entry, the same 20 kg robot (peak 66 N x g / 9.81).
+- regolith under lunar and Martian gravity at 0 deg, slow entry, the same 20 kg robot (peak
+  66 N x g / 9.81), against the Earth (Toyoura) curve, as the study compared them.
 
     python benchmarks/bench_campaign.py [--out DIR] [--only slow,fast,gravity]
 
@@ -37,9 +37,7 @@ def plan(groups: set[str]) -> list[tuple[str, BenchCase]]:
         cases += [(f"fast/{s}", BenchCase(slope_deg=s, entry="fast")) for s in (0, 15, 25, 35)]
     if "gravity" in groups:
         cases += [("gravity/regolith/moon", BenchCase(entry="slow", soil="regolith", gravity="moon")),
-                  ("gravity/regolith/mars", BenchCase(entry="slow", soil="regolith", gravity="mars")),
-                  ("gravity/regolith/earth", BenchCase(entry="slow", soil="regolith", gravity="earth")),
-                  ("gravity/toyoura/moon", BenchCase(entry="slow", soil="toyoura", gravity="moon"))]
+                  ("gravity/regolith/mars", BenchCase(entry="slow", soil="regolith", gravity="mars"))]
     return cases
 
 
