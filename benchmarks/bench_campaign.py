@@ -91,7 +91,8 @@ def report(cases: dict, out: Path) -> None:
     if fast:
         plot_load_sinkage(fast, out / "load_sinkage_fast.png", title="DEM, fast entry, Toyoura")
     if slow or fast:
-        plot_sinkage_vs_slope(slow + fast, out / "sinkage_vs_slope.png")
+        failed = sorted({c["slope_deg"] for c in cases.values() if c.get("slope_failed")})
+        plot_sinkage_vs_slope(slow + fast, out / "sinkage_vs_slope.png", failed_slopes=failed)
     grav = [c for k, c in ok.items() if k.startswith("gravity/")] + \
         [c for k, c in ok.items() if k == "slow/0"]
     if len(grav) > 1:

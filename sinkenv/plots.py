@@ -72,8 +72,10 @@ def _save(fig, path) -> Path:
     return path
 
 
-def plot_sinkage_vs_slope(cases: list[dict], path: str | Path, title: str = "") -> Path:
-    """Sinkage at the peak against slope, one line per (backend, entry, soil), with the bench."""
+def plot_sinkage_vs_slope(cases: list[dict], path: str | Path, title: str = "",
+                          failed_slopes: list[float] = ()) -> Path:
+    """Sinkage at the peak against slope, one line per (backend, entry, soil), with the bench;
+    slopes whose bed failed are marked on the axis."""
     fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
     groups: dict[tuple, list[dict]] = {}
     for c in cases:
@@ -86,6 +88,10 @@ def plot_sinkage_vs_slope(cases: list[dict], path: str | Path, title: str = "") 
     ref = bench_sinkage()
     ax.plot(list(ref), [1e3 * v for v in ref.values()], "ko", ms=8, mfc="none", mew=2,
             label="bench (measured, slow entry)")
+    if failed_slopes:
+        ax.plot(list(failed_slopes), [0.0] * len(failed_slopes), "rx", ms=10, mew=2,
+                clip_on=False, label="DEM bed failed when tilted (no sinkage)")
+        ax.set_ylim(bottom=0.0)
     ax.set_xlabel("slope [deg]")
     ax.set_ylabel("sinkage at 66 N [mm]")
     ax.set_title(title or "Sinkage against slope")
