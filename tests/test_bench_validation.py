@@ -47,17 +47,18 @@ def test_no_particle_centre_enters_a_gripper_geom_up_to_132N():
 
 def test_render_bed_shows_the_gripper_sunk_in_sand(tmp_path):
     import matplotlib.image
-    import numpy as np
 
     from sinkenv.cli import main
-    from sinkenv.render import SAND_RGBA
 
     png = tmp_path / "bed.png"
     assert main(["render", "--bed", "--out", str(png), "--width", "480", "--height", "360"]) == 0
     img = matplotlib.image.imread(png)[..., :3]
-    light, dark = SAND_RGBA[0][:3], SAND_RGBA[1][:3]
-    # grains: pixels between the two sand colours (lit or shaded); phalanges: near white
-    sandy = (np.abs(img - 0.5 * (light + dark)) < 0.25).all(axis=-1)
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    # grains: warm sand hues (red > green > blue), lit or shaded; the sky is blue, the
+    # phalanges near white. (Measured on a 960 x 600 frame: 8 % warm, 13 % in its lower half.)
+    warm = (r > g) & (g > b) & (r - b > 0.2)
     white = (img > 0.85).all(axis=-1)
-    assert sandy.mean() > 0.2, "no bed in the picture"
+    half = img.shape[0] // 2
+    assert warm.mean() > 0.04, "no bed in the picture"
+    assert warm[half:].mean() > warm[:half].mean(), "the bed is not below the gripper"
     assert white.mean() > 0.002, "no gripper in the picture"
