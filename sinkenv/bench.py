@@ -41,7 +41,9 @@ def calibrated_fill_friction(soil: str, radius: float) -> float | None:
     path = bench_calibration_path()
     if not path.is_file():
         return None
-    entry = json.loads(path.read_text())["entries"].get(f"{soil}@{1e3 * radius:.3g}mm")
+    from sinkenv.soils import calibration_key
+
+    entry = json.loads(path.read_text())["entries"].get(calibration_key(soil, radius))
     return None if entry is None else float(entry["fill_friction"])
 
 

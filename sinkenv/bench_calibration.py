@@ -27,6 +27,7 @@ from sinkenv.bench import BenchCase, DEMSettings, bench_calibration_path, calibr
 from sinkenv.fitting import NotBracketed, regula_falsi
 from sinkenv.io import write_json_atomic
 from sinkenv.reference import bench_sinkage
+from sinkenv.soils import calibration_key
 
 
 def _commit() -> str | None:
@@ -35,10 +36,6 @@ def _commit() -> str | None:
                               cwd=Path(__file__).parent, check=True).stdout.strip()
     except Exception:
         return None
-
-
-def calibration_key(soil: str, radius: float) -> str:
-    return f"{soil}@{1e3 * radius:.3g}mm"
 
 
 def calibrate_fill_friction(soil: str = "toyoura", settings: DEMSettings | None = None,
@@ -82,11 +79,11 @@ def calibrate_fill_friction(soil: str = "toyoura", settings: DEMSettings | None 
         ff, resid = regula_falsi(f, lo, hi, tol, max_evals, evals,
                                  what=f"{soil}: the {1e3 * target:.2f} mm flat-ground sinkage")
     except NotBracketed:
-        # the knob saturates before the target: keep the bracket end closest to it, say so
+        # the knob saturates before the target: only the bracket's ends were evaluated;
+        # keep the one closest to it, and say so
         saturated = True
-        ff = min((e["fill_friction"] for e in prog["evaluations"] if e["fill_friction"] in (lo, hi)),
-                 key=lambda x: abs(next(e["sinkage_mm"] for e in prog["evaluations"]
-                                        if e["fill_friction"] == x) - 1e3 * target))
+        ends = [e for e in prog["evaluations"] if e["fill_friction"] in (lo, hi)]
+        ff = min(ends, key=lambda e: abs(e["sinkage_mm"] - 1e3 * target))["fill_friction"]
     best = next(e for e in prog["evaluations"] if e["fill_friction"] == ff)
     saturated = saturated and abs(best["sinkage_mm"] / (1e3 * target) - 1.0) > tol
     entry_out = {

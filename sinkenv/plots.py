@@ -12,6 +12,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 from sinkenv.reference import bench_sinkage  # noqa: E402
 
 
+def _save(fig, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
 def plot_load_sinkage(cases: list[dict], path: str | Path, title: str = "") -> Path:
     """Load-sinkage curves (one per case dict of ``BenchResult.as_dict``) and the measured points."""
     fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
@@ -31,11 +39,7 @@ def plot_load_sinkage(cases: list[dict], path: str | Path, title: str = "") -> P
     ax.set_title(title or "Load-sinkage curves")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_heap_profile(results: list, path: str | Path, target_deg: float | None = None) -> Path:
@@ -57,19 +61,7 @@ def plot_heap_profile(results: list, path: str | Path, target_deg: float | None 
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
-
-
-def _save(fig, path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_sinkage_vs_slope(cases: list[dict], path: str | Path, title: str = "",
