@@ -1,0 +1,86 @@
+"""One interface to every sinkage method: a footstep in, a sinkage (or a slope failure) out.
+
+``footstep_model(backend, soil)`` returns an object with
+``footstep(load, slope_deg, gravity, speed) -> Footstep``: the sinkage (m) of one load cycle
+from the 5 N preload to ``load`` (N) at entry ``speed`` (0: the bench's slow, quasi-static
+entry; 1: its fast entry), or a slope failure. ``bekker`` is closed form (microseconds); ``rft``
+and ``dem`` run the MuJoCo gripper through a bench case (seconds to minutes).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from functools import lru_cache
+
+#: every backend; ``rigid`` (MuJoCo's rigid floor, the gripper's compliance alone) is a bench-only reference
+FOOTSTEP_BACKENDS = ("bekker", "rft", "dem")
+
+
+@dataclass(frozen=True)
+class Footstep:
+    """Outcome of one footstep (SI units)."""
+
+    sinkage_m: float
+    failed: bool
+    wall_s: float
+    backend: str
+
+
+class BekkerFootstep:
+    """The closed-form pressure-sinkage model as a footstep backend."""
+
+    name = "bekker"
+
+    def __init__(self, soil: str = "toyoura"):
+        from sinkenv.terramechanics.bekker import BekkerModel
+
+        self.model = BekkerModel.calibrated(soil)
+        self.soil = soil
+
+    def footstep(self, load: float, slope_deg: float, gravity: float = 9.81,
+                 speed: float = 0.0) -> Footstep:
+        t0 = time.perf_counter()
+        if self.model.fails(slope_deg):
+            return Footstep(math.nan, True, time.perf_counter() - t0, self.name)
+        z = self.model.sinkage(load, slope_deg, gravity, speed)
+        return Footstep(z, False, time.perf_counter() - t0, self.name)
+
+
+class BenchFootstep:
+    """A MuJoCo bench case per footstep (``rft`` or ``dem``); speed < 0.5 is the slow entry."""
+
+    def __init__(self, backend: str, soil: str = "toyoura", **case_kw):
+        self.name = backend
+        self.soil = soil
+        self.case_kw = case_kw
+
+    def footstep(self, load: float, slope_deg: float, gravity: float = 9.81,
+                 speed: float = 0.0) -> Footstep:
+        from sinkenv.bench import BenchCase
+        from sinkenv.bench_sim import SlopeFailure
+
+        t0 = time.perf_counter()
+        case = BenchCase(slope_deg=slope_deg, entry="fast" if speed >= 0.5 else "slow",
+                         gravity=gravity, backend=self.name, soil=self.soil,
+                         peak_load=load, **self.case_kw)
+        try:
+            result = case.run()
+        except SlopeFailure:
+            return Footstep(math.nan, True, time.perf_counter() - t0, self.name)
+        return Footstep(result.sinkage_m, False, time.perf_counter() - t0, self.name)
+
+
+@lru_cache(maxsize=None)
+def footstep_model(backend: str = "bekker", soil: str = "toyoura"):
+    """The footstep backend ``backend`` for ``soil`` (cached: one instance per pair)."""
+    from sinkenv.soils import SOILS
+
+    if backend not in FOOTSTEP_BACKENDS:
+        raise ValueError(f"backend must be one of {FOOTSTEP_BACKENDS}, got {backend!r}")
+    if soil not in SOILS:
+        raise ValueError(f"soil must be one of {SOILS}, got {soil!r}")
+    if backend == "bekker":
+        return BekkerFootstep(soil)
+    return BenchFootstep(backend, soil)
