@@ -16,3 +16,16 @@ if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY"):
 _os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp tbb workqueue")
 
 __version__ = "0.1.0"
+
+
+def _register_envs() -> None:
+    """Register the Gymnasium environments (Gymnasium 1.x has no entry-point plugins)."""
+    import gymnasium
+
+    if "GripperSinkage-v0" not in gymnasium.registry:
+        # no max_episode_steps: the env truncates itself at its ``max_steps`` argument
+        gymnasium.register(id="GripperSinkage-v0",
+                           entry_point="sinkenv.envs.gripper_sinkage:GripperSinkageEnv")
+
+
+_register_envs()

@@ -3,7 +3,9 @@
 The ``dem`` backend runs the gripper on a DEM sand bed (:class:`~sinkenv.coupling.dem_ground.DEMGround`)
 at the resolution of :class:`DEMSettings`, whose defaults were chosen by the convergence study
 (``benchmarks/dem_convergence.py``, numbers in the README); ``rigid`` is MuJoCo's own rigid
-floor (the gripper's compliance alone).
+floor (the gripper's compliance alone); ``rft`` is resistive force theory on the MuJoCo
+gripper (:mod:`sinkenv.terramechanics.rft_ground`) and ``bekker`` the closed-form
+pressure-sinkage model (:mod:`sinkenv.terramechanics.bekker`, no MuJoCo).
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from sinkenv.soils import SOILS
 from sinkenv.validation import check_range
 
 ENTRIES = ("slow", "fast")
-BACKENDS = ("dem", "rigid")
+BACKENDS = ("dem", "rft", "bekker", "rigid")
 BENCH_CALIBRATION_FILE = "bench_calibration.json"
 
 
@@ -115,6 +117,7 @@ class BenchCase:
     rate: float | None = None
     timestep: float | None = None
     dem: DEMSettings = field(default_factory=DEMSettings)
+    rft_xi: float | None = None
 
     def __post_init__(self) -> None:
         check_range("slope_deg", self.slope_deg, 0.0, 45.0, "deg")
@@ -134,6 +137,12 @@ class BenchCase:
         ``offset`` moves the footprint along the bed's x axis, m."""
         if self.backend == "rigid":
             return RigidFloor()
+        if self.backend == "rft":
+            from sinkenv.terramechanics.rft_ground import RFTGround
+
+            return RFTGround(xi=self.rft_xi, soil=self.soil)
+        if self.backend == "bekker":
+            raise ValueError("the bekker backend is closed form: it has no ground to simulate on")
         from sinkenv.coupling.dem_ground import DEMGround
 
         spec = self.dem.bed_spec(self.soil, self.slope_deg, self.gravity)
@@ -143,6 +152,8 @@ class BenchCase:
     def run(self, progress: bool = False) -> BenchResult:
         """Run the case; on the DEM, the mean over the footprints of :class:`DEMSettings`
         (the sinkage, and the curve at each load level of the first footprint)."""
+        if self.backend == "bekker":
+            return self.closed_form()
         if self.backend != "dem" or len(self.dem.footprints) == 1:
             return self.simulate(progress, self.dem.footprints[0])[1]
         results = [self.simulate(progress, dx)[1] for dx in self.dem.footprints]
@@ -172,6 +183,35 @@ class BenchCase:
         result.extras["prepare_s"] = prep
         result.extras["time_compression"] = k
         return bench, result
+
+
+    def closed_form(self) -> BenchResult:
+        """The ``bekker`` backend: the load-sinkage curve at the entry's load levels, closed form.
+
+        A slope the law says fails raises :class:`~sinkenv.bench_sim.SlopeFailure`, as the
+        DEM and RFT backends do."""
+        from sinkenv.bench_sim import SlopeFailure
+        from sinkenv.terramechanics.bekker import BekkerModel
+
+        t0 = time.perf_counter()
+        model = BekkerModel.calibrated(self.soil)
+        if model.fails(self.slope_deg):
+            raise SlopeFailure(f"slope {self.slope_deg:g} deg is beyond the {self.soil} friction "
+                               f"angle ({model.friction_angle_deg:g} deg): the slope fails")
+        peak = self.peak_load if self.peak_load is not None else bench_peak_load(self.gravity)
+        step = 5.0 if self.entry == "slow" else 1.0
+        loads = [5.0 + step * k for k in range(int((peak - 5.0) // step) + 1)]
+        if loads[-1] < peak:
+            loads.append(float(peak))
+        speed = 0.0 if self.entry == "slow" else 1.0
+        sink = model.curve(loads, self.slope_deg, self.gravity, speed)
+        wall = time.perf_counter() - t0
+        return BenchResult(slope_deg=self.slope_deg, entry=self.entry, gravity=self.gravity,
+                           backend="bekker", peak_load_N=float(peak), sinkage_m=sink[-1],
+                           curve=LoadCurve(time_s=[0.0] * len(loads), load_N=loads, sinkage_m=sink),
+                           palm_speed_end=0.0, max_limit_violation_rad=0.0,
+                           max_limit_violation_m=0.0, wall_s=wall, sim_time_s=0.0, soil=self.soil,
+                           extras={"bekker_n": model.n, "bekker_k_phi": model.k_phi})
 
 
 def _mean_result(results: list[BenchResult], offsets) -> BenchResult:

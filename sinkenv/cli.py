@@ -154,7 +154,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--entry", choices=["slow", "fast"], default="fast")
     b.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")
     b.add_argument("--gravity", default="earth", help="earth | moon | mars | m/s^2")
-    b.add_argument("--backend", choices=["dem", "rigid"], default="dem", help="ground model")
+    b.add_argument("--backend", choices=["dem", "rft", "bekker", "rigid"], default="dem",
+                   help="sinkage model: dem (particles), rft (resistive force theory on the MuJoCo "
+                        "gripper), bekker (closed form), rigid (MuJoCo's rigid floor)")
     b.add_argument("--radius-mm", type=float, default=None, help="DEM particle radius (default 4)")
     b.add_argument("--young-scale", type=float, default=None, help="DEM Young's modulus factor")
     b.add_argument("--time-compression", type=float, default=None,

@@ -1,0 +1,629 @@
+"""``GripperSinkage-v0``: choose footholds, predict the foot's sinkage, choose the step speed.
+
+The environment never touches MuJoCo (nor numba-compiled code) while it is constructed or
+stepped with the default ``bekker`` backend: a step is a closed-form pressure-sinkage
+evaluation. MuJoCo is imported the first time :meth:`GripperSinkageEnv.render` is called.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle
+
+from sinkenv.backends import FOOTSTEP_BACKENDS, footstep_model
+from sinkenv.constants import BENCH_PEAK_LOAD, GRAVITY, LEGS_IN_STANCE, PRELOAD, ROBOT_MASS, gravity_value
+from sinkenv.validation import check_finite, check_range
+
+#: soils the environment knows (the same as :data:`sinkenv.soils.SOILS`, which imports numba)
+SOIL_CHOICES = ("toyoura", "regolith")
+#: the hard limits of the pressure-sinkage model (:mod:`sinkenv.terramechanics.bekker`)
+LOAD_LIMIT_N = 1000.0
+GRAVITY_LIMIT = (0.1, 100.0)
+#: slopes the environment accepts, deg (the fast model's domain)
+SLOPE_LIMIT_DEG = (0.0, 45.0)
+#: the soil-ratio statistic only counts steps on slopes up to this, deg (see the class docstring)
+RATIO_SLOPE_MAX_DEG = 30.0
+#: how many footsteps' random numbers are drawn at once (one numpy call per block)
+_BLOCK = 64
+
+
+def _human_render_available() -> bool:
+    """A window can open: macOS, Windows, or an X11/Wayland display."""
+    return sys.platform in ("darwin", "win32") or bool(
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def _check_int(name: str, value, lo: int, hi: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        if isinstance(value, (float, np.floating)) and float(value).is_integer():
+            value = int(value)
+        else:
+            raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
+    v = int(value)
+    if not lo <= v <= hi:
+        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
+    return v
+
+
+def _check_pair(name: str, value, lo: float, hi: float, unit: str = "") -> tuple[float, float]:
+    try:
+        a, b = value
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair (low, high) within [{lo:g}, {hi:g}] {unit}, "
+                         f"got {value!r}") from None
+    a = check_range(f"{name}[0]", a, lo, hi, unit)
+    b = check_range(f"{name}[1]", b, lo, hi, unit)
+    if a > b:
+        raise ValueError(f"{name} must have low <= high, got {value!r}")
+    return a, b
+
+
+def _check_flag(name: str, value, allow_none: bool = False):
+    if value is None and allow_none:
+        return None
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False{' or None' if allow_none else ''}, got {value!r}")
+    return bool(value)
+
+
+class GripperSinkageEnv(gym.Env, EzPickle):
+    r"""
+    ## Description
+    A hexapod space robot (SCAR-E, 20 kg, a soft gripper as its foot) walks over a strip of
+    granular terrain, one footstep per environment step. Before each footstep its perception
+    offers ``n_candidates`` footholds ahead with their slopes; the gait planner must pick one,
+    state the depth it will assume the foot settles at (its *expected sinkage*), and choose the
+    entry speed of the step. The sinkage backend (the closed-form Reece-Bekker model with the
+    slope law by default, or the MuJoCo gripper on the RFT or DEM bed) simulates the step: the
+    foot sinks, or the slope fails when it is at or beyond the soil's angle of repose
+    (Toyoura sand 34 deg, lunar regolith simulant 39 deg). A gait absorbs only a few
+    millimetres of misprediction (``gait_tolerance_mm``): predicting sinkage is the task.
+
+    The soil can be hidden (``soil="random"``, the default: Toyoura or regolith drawn per
+    episode, not observed). Regolith sinks about three times less than Toyoura, so a planner
+    that assumes one soil fails on the other; a good policy takes a careful first step and
+    infers the soil from the sinkage it measures (the observation carries a running
+    measured-to-nominal sinkage ratio for that purpose). Gravity (Earth, Moon, Mars, a value or
+    random) is observed by default; it sets the load and the bed's strength.
+
+    The load on the foot is ``robot_mass * g / legs_in_stance`` (65.4 N on Earth), times a
+    per-step payload factor uniform in ``1 +- load_jitter``. The step's sinkage is the
+    backend's times a lognormal scatter ``exp(sinkage_noise * N(0, 1))`` (the DEM bed's
+    footprint scatter is about 5 %), drawn from the environment's ``np_random``.
+
+    ## Action Space
+    The action space is a `Box(-1, 1, (3,), float32)`. Actions outside [-1, 1] are clipped
+    (Gymnasium's convention); a NaN or infinite entry, or a wrong shape, raises ValueError.
+
+    | Num | Action                  | Min | Max | Mapping                                                                   | Unit |
+    |-----|-------------------------|-----|-----|---------------------------------------------------------------------------|------|
+    | 0   | foothold                | -1  | 1   | candidate ``min(floor((a + 1) / 2 * K), K - 1)``; -1 is candidate 0, the nearest (straight ahead) | index |
+    | 1   | expected sinkage        | -1  | 1   | ``(a + 1) / 2 * max_expected_mm``                                          | mm   |
+    | 2   | step (entry) speed      | -1  | 1   | ``lo + (a + 1) / 2 * (hi - lo)`` of ``step_speed_range``; 0 is the bench's slow (quasi-static) entry, 1 its fast entry | - |
+
+    :meth:`action_for` builds the action for a candidate, an expected depth (mm) and a speed.
+
+    ## Observation Space
+    The observation space is a `Box(low, high, (K + 11,), float32)` with ``K = n_candidates``
+    (14 by default). Lengths are normalised by ``max_expected_mm`` (60 mm by default), slopes
+    by 45 deg, the load by the bench's 66 N, gravity by Earth's 9.81 m/s^2. The "previous"
+    entries are 0 at the start of an episode.
+
+    | Num       | Observation                                                              | Min | Max | Unit (before normalising) |
+    |-----------|--------------------------------------------------------------------------|-----|-----|---------------------------|
+    | 0 .. K-1  | slope of candidate foothold k, / 45                                      | 0   | 1   | deg                       |
+    | K         | load the foot will carry this step, / 66                                 | 0   | 16  | N                         |
+    | K+1       | gravity, / 9.81 (0 when not observed)                                    | 0   | 11  | m/s^2                     |
+    | K+2       | soil is Toyoura (one-hot; 0 when not observed)                           | 0   | 1   | -                         |
+    | K+3       | soil is regolith (one-hot; 0 when not observed)                          | 0   | 1   | -                         |
+    | K+4       | previous measured sinkage, / max_expected_mm (clipped)                   | 0   | 2   | mm                        |
+    | K+5       | previous expected sinkage, / max_expected_mm                             | 0   | 1   | mm                        |
+    | K+6       | previous error ``expected - measured``, / gait_tolerance_mm (clipped)    | -10 | 10  | mm                        |
+    | K+7       | previous slope stepped on, / 45                                          | 0   | 1   | deg                       |
+    | K+8       | previous step speed                                                      | 0   | 1   | -                         |
+    | K+9       | soil ratio: geometric mean of measured / nominal sinkage so far (clipped)| 0   | 10  | -                         |
+    | K+10      | fraction of the episode elapsed, ``t / max_steps``                       | 0   | 1   | -                         |
+
+    The *nominal* sinkage (:meth:`nominal_sinkage_mm`) is the Reece-Bekker model of Toyoura
+    sand at the true gravity, load and speed: what a model-based planner that does not know
+    the soil would expect. The soil ratio averages ``log(measured / nominal)`` over the steps
+    so far on slopes up to 30 deg (steeper, the nominal model nears its failure asymptote and
+    the ratio says little), each ratio clipped to [0.1, 10]; it is about 1 on Toyoura and
+    0.3 on regolith, and 0 until such a step was taken. On a slope failure the previous
+    sinkage and error entries are 0 (the episode ends there).
+
+    ## Rewards
+    The reward of a step is the sum of the terms below, each returned in ``info``:
+
+    - *reward_progress*: ``progress_reward`` (1) for a footstep completed within the gait
+      tolerance, 0 otherwise. Without it, ending an episode early would be the best way to
+      stop paying the costs.
+    - *reward_error*: ``-|expected - measured| / error_scale_mm`` (5 mm), the sinkage error.
+    - *reward_depth*: ``-depth_cost * measured`` (0.02 per mm): deep sinkage costs energy and
+      clearance.
+    - *reward_slow*: ``-slow_cost * (1 - speed)`` (0.05): slow steps cost time.
+    - *reward_failure*: ``-failure_penalty`` (10) when the foot goes onto a slope that fails, or
+      when ``|expected - measured| > gait_tolerance_mm`` (8 mm), else 0.
+
+    Sinkage in the reward is capped at ``2 * max_expected_mm`` (near its angle of repose the
+    model's sinkage grows without bound). On a failed slope the error and depth terms are 0.
+    A faster entry sinks a little more on steep slopes (up to 10 % at the angle of repose), so
+    speed trades ``reward_slow`` against ``reward_depth`` and the foothold's risk.
+
+    ## Starting State
+    Per episode: the soil (``soil="random"``: Toyoura or regolith, uniform) and the gravity
+    (``gravity="random"``: Earth, Moon or Mars, uniform), unless ``reset(options=...)`` sets
+    them (``{"soil": "regolith", "gravity": "moon"}``). Per footstep: ``K`` candidate slopes
+    uniform in ``slope_range`` and the payload factor. All from ``np_random``: the environment
+    is deterministic for a seed of ``reset(seed=...)``.
+
+    ## Episode End
+    ### Termination
+    When the chosen foothold's slope fails (at or beyond the soil's angle of repose), or the
+    sinkage error exceeds ``gait_tolerance_mm`` (the gait cannot absorb it).
+
+    ### Truncation
+    After ``max_steps`` footsteps (50 by default), by the environment itself: the
+    registration has no ``max_episode_steps`` of its own, so ``gym.make(...,
+    max_steps=N)`` is all it takes to change the episode length.
+
+    ## Arguments
+    | Parameter           | Type               | Default         | Description |
+    |---------------------|--------------------|-----------------|-------------|
+    | `backend`           | str                | `"bekker"`      | sinkage backend: `"bekker"` (closed form, microseconds), `"rft"` or `"dem"` (the MuJoCo gripper on a resistive-force or DEM bed; seconds to minutes a step) |
+    | `soil`              | str                | `"random"`      | `"toyoura"`, `"regolith"` or `"random"` (drawn per episode) |
+    | `gravity`           | str or float       | `"earth"`       | `"earth"`, `"moon"`, `"mars"`, a value in [0.1, 100] m/s^2, or `"random"` (a preset per episode) |
+    | `slope_range`       | (float, float)     | `(0, 40)`       | candidate slopes, deg, within [0, 45] |
+    | `robot_mass`        | float              | `20`            | robot mass, kg |
+    | `legs_in_stance`    | int                | `3`             | legs sharing the load, 1 .. 6 |
+    | `load_jitter`       | float              | `0.1`           | payload factor per step, uniform in 1 +- this, [0, 0.5] |
+    | `step_speed_range`  | (float, float)     | `(0, 1)`        | entry speeds the action maps to, within [0, 1] |
+    | `max_steps`         | int                | `50`            | footsteps per episode (truncation) |
+    | `n_candidates`      | int                | `3`             | candidate footholds per step, 1 .. 8 |
+    | `max_expected_mm`   | float              | `60`            | largest expected sinkage an action can state, mm |
+    | `gait_tolerance_mm` | float              | `8`             | largest sinkage error the gait absorbs, mm |
+    | `sinkage_noise`     | float              | `0.05`          | sigma of the lognormal sinkage scatter, [0, 1] |
+    | `observe_soil`      | bool or None       | `None`          | show the soil one-hot; None: shown unless `soil="random"` |
+    | `observe_gravity`   | bool               | `True`          | show the gravity |
+    | `error_scale_mm`    | float              | `5`             | sinkage error costing 1, mm |
+    | `depth_cost`        | float              | `0.02`          | cost per mm of sinkage |
+    | `slow_cost`         | float              | `0.05`          | cost of the slowest step |
+    | `progress_reward`   | float              | `1`             | reward per footstep within tolerance |
+    | `failure_penalty`   | float              | `10`            | penalty of a failed slope or an error beyond tolerance |
+    | `render_mode`       | str or None        | `None`          | `"rgb_array"`, or `"human"` where a display is available |
+    | `width`, `height`   | int                | `480`, `360`    | size of rendered frames, pixels |
+
+    ``info`` of each step: ``sinkage_mm`` (``inf`` on a failed slope), ``expected_mm``,
+    ``error_mm`` (``expected - measured``; ``-inf`` on a failed slope), ``slope_deg``,
+    ``speed``, ``load_N``, ``candidate``, ``failed`` (slope failure), ``gait_exceeded``,
+    ``soil`` (the true one), ``gravity``, ``backend``, ``step_wall_s`` (the backend's time)
+    and the reward terms.
+
+    Helpers (through ``env.unwrapped``): :meth:`oracle_sinkage_mm` (the backend's sinkage on
+    the true soil before the scatter), :meth:`nominal_sinkage_mm`, :meth:`action_for`.
+
+    ## Rendering
+    ``rgb_array`` frames show the MuJoCo gripper on the last footstep's slope, lowered by its
+    sinkage into the ground plane (sand-coloured for Toyoura, grey for regolith, red where the
+    slope failed). The MuJoCo scene is built on the first :meth:`render` call.
+
+    ## Version History
+    * v0: Initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"] + (["human"] if _human_render_available() else []),
+                "render_fps": 4}
+
+    def __init__(self, backend: str = "bekker", soil: str = "random", gravity: str | float = "earth",
+                 slope_range: tuple[float, float] = (0.0, 40.0), robot_mass: float = ROBOT_MASS,
+                 legs_in_stance: int = LEGS_IN_STANCE, load_jitter: float = 0.1,
+                 step_speed_range: tuple[float, float] = (0.0, 1.0), max_steps: int = 50,
+                 n_candidates: int = 3, max_expected_mm: float = 60.0,
+                 gait_tolerance_mm: float = 8.0, sinkage_noise: float = 0.05,
+                 observe_soil: bool | None = None, observe_gravity: bool = True,
+                 error_scale_mm: float = 5.0, depth_cost: float = 0.02, slow_cost: float = 0.05,
+                 progress_reward: float = 1.0, failure_penalty: float = 10.0,
+                 render_mode: str | None = None, width: int = 480, height: int = 360):
+        EzPickle.__init__(
+            self, backend=backend, soil=soil, gravity=gravity, slope_range=slope_range,
+            robot_mass=robot_mass, legs_in_stance=legs_in_stance, load_jitter=load_jitter,
+            step_speed_range=step_speed_range, max_steps=max_steps, n_candidates=n_candidates,
+            max_expected_mm=max_expected_mm, gait_tolerance_mm=gait_tolerance_mm,
+            sinkage_noise=sinkage_noise, observe_soil=observe_soil, observe_gravity=observe_gravity,
+            error_scale_mm=error_scale_mm, depth_cost=depth_cost, slow_cost=slow_cost,
+            progress_reward=progress_reward, failure_penalty=failure_penalty,
+            render_mode=render_mode, width=width, height=height)
+
+        # -- arguments ------------------------------------------------------------------
+        if not isinstance(backend, str) or backend not in FOOTSTEP_BACKENDS:
+            raise ValueError(f"backend must be one of {FOOTSTEP_BACKENDS}, got {backend!r}")
+        if not isinstance(soil, str) or soil not in SOIL_CHOICES + ("random",):
+            raise ValueError(f"soil must be one of {SOIL_CHOICES + ('random',)}, got {soil!r}")
+        if isinstance(gravity, str) and gravity.strip().lower() == "random":
+            self._gravity_choices = tuple(GRAVITY.values())
+        else:
+            g = check_range("gravity", gravity_value(gravity), *GRAVITY_LIMIT, "m/s^2")
+            self._gravity_choices = (g,)
+        self.backend = backend
+        self.soil = soil
+        self.gravity = gravity
+        self.slope_range = _check_pair("slope_range", slope_range, *SLOPE_LIMIT_DEG, "deg")
+        self.robot_mass = check_range("robot_mass", robot_mass, 1e-3, 1e4, "kg")
+        self.legs_in_stance = _check_int("legs_in_stance", legs_in_stance, 1, 6)
+        self.load_jitter = check_range("load_jitter", load_jitter, 0.0, 0.5)
+        self.step_speed_range = _check_pair("step_speed_range", step_speed_range, 0.0, 1.0)
+        self.max_steps = _check_int("max_steps", max_steps, 1, 10**9)
+        self.n_candidates = _check_int("n_candidates", n_candidates, 1, 8)
+        self.max_expected_mm = check_range("max_expected_mm", max_expected_mm, 1.0, 1000.0, "mm")
+        self.gait_tolerance_mm = check_range("gait_tolerance_mm", gait_tolerance_mm, 0.01, 1000.0, "mm")
+        self.sinkage_noise = check_range("sinkage_noise", sinkage_noise, 0.0, 1.0)
+        observe_soil = _check_flag("observe_soil", observe_soil, allow_none=True)
+        self.observe_soil = (soil != "random") if observe_soil is None else observe_soil
+        self.observe_gravity = _check_flag("observe_gravity", observe_gravity)
+        self.error_scale_mm = check_range("error_scale_mm", error_scale_mm, 1e-3, 1e6, "mm")
+        self.depth_cost = check_range("depth_cost", depth_cost, 0.0, 1e3, "per mm")
+        self.slow_cost = check_range("slow_cost", slow_cost, 0.0, 1e3)
+        self.progress_reward = check_range("progress_reward", progress_reward, 0.0, 1e3)
+        self.failure_penalty = check_range("failure_penalty", failure_penalty, 0.0, 1e6)
+        if render_mode is not None and render_mode not in ("rgb_array", "human"):
+            raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r} needs a display (DISPLAY or "
+                             "WAYLAND_DISPLAY is unset); use render_mode='rgb_array'")
+        self.render_mode = render_mode
+        self.width = _check_int("width", width, 16, 4096)
+        self.height = _check_int("height", height, 16, 4096)
+
+        # the foot load must lie within the model's domain at every gravity the env may use
+        j = self.load_jitter
+        base = [self.robot_mass * g / self.legs_in_stance for g in self._gravity_choices]
+        if min(base) * (1.0 - j) < PRELOAD:
+            raise ValueError(
+                f"robot_mass {self.robot_mass:g} kg on legs_in_stance {self.legs_in_stance} at "
+                f"{min(self._gravity_choices):g} m/s^2 puts {min(base) * (1 - j):.3g} N on the foot "
+                f"(with load_jitter {j:g}): it must be at least the {PRELOAD:g} N preload")
+        if max(base) * (1.0 + j) > LOAD_LIMIT_N:
+            raise ValueError(
+                f"robot_mass {self.robot_mass:g} kg on legs_in_stance {self.legs_in_stance} puts "
+                f"{max(base) * (1 + j):.4g} N on the foot: it must be at most {LOAD_LIMIT_N:g} N")
+
+        # -- sinkage models (no MuJoCo here: bench backends run only when stepped) --------
+        self._bekker = backend == "bekker"
+        self._nominal = footstep_model("bekker", "toyoura").model
+        for g in self._gravity_choices:  # warns once here (not per step) outside the fitted range
+            self._nominal.check(max(base) * (1.0 + j), 0.0, g, 0.0)
+        self._models = {s: footstep_model("bekker", s).model for s in SOIL_CHOICES}
+
+        # -- spaces ---------------------------------------------------------------------
+        k = self.n_candidates
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        low = np.zeros(k + 11, dtype=np.float32)
+        high = np.ones(k + 11, dtype=np.float32)
+        high[k], high[k + 1] = 16.0, 11.0
+        high[k + 4] = 2.0
+        low[k + 6], high[k + 6] = -10.0, 10.0
+        high[k + 9] = 10.0
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+
+        # precomputed constants of the hot path
+        self._k = k
+        self._exp_scale = 0.5 * self.max_expected_mm
+        self._s_lo, self._s_span = self.step_speed_range[0], self.step_speed_range[1] - self.step_speed_range[0]
+        self._cap_mm = 2.0 * self.max_expected_mm
+        self._inv_exp = 1.0 / self.max_expected_mm
+        self._inv_tol = 1.0 / self.gait_tolerance_mm
+        self._inv_err = 1.0 / self.error_scale_mm
+        self._inv_steps = 1.0 / self.max_steps
+        self._lo_ratio, self._hi_ratio = math.log(0.1), math.log(10.0)
+
+        # -- state (set by reset) -------------------------------------------------------
+        self._t = -1
+        self._soil = SOIL_CHOICES[0] if soil == "random" else soil
+        self._g = self._gravity_choices[0]
+        self._model = self._models[self._soil]
+        self._slopes: list[float] = [0.0] * k
+        self._load = 0.0
+        self._scatter = 1.0
+        self._last = (self.slope_range[0], 0.0, False)  # (slope, sinkage m, failed) for render
+        self._scene = None
+        self._viewer = None
+
+    # -- episode --------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        rng = self.np_random
+        options = {} if options is None else dict(options)
+        unknown = set(options) - {"soil", "gravity"}
+        if unknown:
+            raise ValueError(f"options may set 'soil' and 'gravity', got {sorted(unknown)}")
+        if "soil" in options:
+            if options["soil"] not in SOIL_CHOICES:
+                raise ValueError(f"options['soil'] must be one of {SOIL_CHOICES}, got {options['soil']!r}")
+            self._soil = options["soil"]
+        elif self.soil == "random":
+            self._soil = SOIL_CHOICES[int(rng.integers(len(SOIL_CHOICES)))]
+        else:
+            self._soil = self.soil
+        if "gravity" in options:
+            self._g = check_range("options['gravity']", gravity_value(options["gravity"]),
+                                  *GRAVITY_LIMIT, "m/s^2")
+        elif len(self._gravity_choices) > 1:
+            self._g = self._gravity_choices[int(rng.integers(len(self._gravity_choices)))]
+        else:
+            self._g = self._gravity_choices[0]
+        self._model = self._models[self._soil]
+        self._base_load = self.robot_mass * self._g / self.legs_in_stance
+        if not (PRELOAD <= self._base_load * (1.0 - self.load_jitter)
+                and self._base_load * (1.0 + self.load_jitter) <= LOAD_LIMIT_N):
+            raise ValueError(f"options['gravity'] {self._g:g} m/s^2 puts a load outside "
+                             f"[{PRELOAD:g}, {LOAD_LIMIT_N:g}] N on the foot")
+        soil_obs = (1.0 if self._soil == "toyoura" else 0.0, 1.0 if self._soil == "regolith" else 0.0)
+        self._soil_obs = soil_obs if self.observe_soil else (0.0, 0.0)
+        self._g_obs = self._g / 9.81 if self.observe_gravity else 0.0
+        self._t = 0
+        self._prev = (0.0, 0.0, 0.0, 0.0, 0.0)  # measured, expected, error, slope, speed (normalised)
+        self._log_ratio_sum = 0.0
+        self._n_ratio = 0
+        self._ratio = 0.0
+        self._draw_block()
+        self._next_footstep()
+        self._last = (self._slopes[0], 0.0, False)
+        info = {"soil": self._soil, "gravity": self._g, "backend": self.backend,
+                "load_N": self._load, "candidate_slopes_deg": tuple(self._slopes)}
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), info
+
+    def _draw_block(self) -> None:
+        """Random numbers of the next ``_BLOCK`` footsteps, in one numpy call each."""
+        rng = self.np_random
+        lo, hi = self.slope_range
+        self._blk_slopes = rng.uniform(lo, hi, size=(_BLOCK, self._k)).tolist()
+        j = self.load_jitter
+        self._blk_load = (self._base_load * rng.uniform(1.0 - j, 1.0 + j, size=_BLOCK)).tolist()
+        self._blk_scatter = np.exp(self.sinkage_noise * rng.standard_normal(_BLOCK)).tolist()
+        self._blk_i = 0
+
+    def _next_footstep(self) -> None:
+        i = self._blk_i
+        if i >= _BLOCK:
+            self._draw_block()
+            i = 0
+        self._slopes = self._blk_slopes[i]
+        self._load = self._blk_load[i]
+        self._scatter = self._blk_scatter[i]
+        self._blk_i = i + 1
+
+    def _obs(self) -> np.ndarray:
+        s = self._slopes
+        return np.array([x / 45.0 for x in s] + [
+            self._load / BENCH_PEAK_LOAD, self._g_obs, self._soil_obs[0], self._soil_obs[1],
+            *self._prev, self._ratio, self._t * self._inv_steps], dtype=np.float32)
+
+    def step(self, action):
+        if self._t < 0:
+            raise RuntimeError("call reset() before step()")
+        a = action
+        if type(a) is not np.ndarray or a.dtype.kind != "f":
+            try:
+                a = np.asarray(action, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(f"action must be 3 finite numbers, got {action!r}") from None
+        if a.shape != (3,):
+            raise ValueError(f"action must have shape (3,), got shape {a.shape}")
+        a0, a1, a2 = a.tolist()
+        if not (math.isfinite(a0) and math.isfinite(a1) and math.isfinite(a2)):
+            raise ValueError(f"action must be finite (no NaN or inf), got {action!r}")
+        # clip to the action space (Gymnasium's convention for Box actions)
+        a0 = -1.0 if a0 < -1.0 else (1.0 if a0 > 1.0 else a0)
+        a1 = -1.0 if a1 < -1.0 else (1.0 if a1 > 1.0 else a1)
+        a2 = -1.0 if a2 < -1.0 else (1.0 if a2 > 1.0 else a2)
+        k = self._k
+        idx = int((a0 + 1.0) * 0.5 * k)
+        if idx >= k:
+            idx = k - 1
+        expected = (a1 + 1.0) * self._exp_scale
+        speed = self._s_lo + (a2 + 1.0) * 0.5 * self._s_span
+        slope = self._slopes[idx]
+        load = self._load
+        g = self._g
+
+        # -- the footstep --------------------------------------------------------------
+        wall = 0.0
+        if self._bekker:
+            model = self._model
+            failed = model.fails(slope)
+            z = math.inf if failed else 1e3 * model.sinkage(load, slope, g, speed, check=False)
+        else:
+            fs = footstep_model(self.backend, self._soil).footstep(load, slope, g, speed)
+            failed, wall = fs.failed, fs.wall_s
+            z = math.inf if failed else 1e3 * fs.sinkage_m
+        self._t += 1
+
+        if failed:
+            err = -math.inf
+            r_err = r_depth = 0.0
+            gait_exceeded = False
+            self._prev = (0.0, expected * self._inv_exp, 0.0, slope / 45.0, speed)
+        else:
+            z *= self._scatter
+            err = expected - z
+            aerr = err if err >= 0.0 else -err
+            cap = self._cap_mm
+            r_err = -(aerr if aerr < cap else cap) * self._inv_err
+            r_depth = -self.depth_cost * (z if z < cap else cap)
+            gait_exceeded = aerr > self.gait_tolerance_mm
+            # the soil statistic: log of measured over nominal sinkage on moderate slopes
+            if slope <= RATIO_SLOPE_MAX_DEG and not self._nominal.fails(slope):
+                zn = 1e3 * self._nominal.sinkage(load, slope, g, speed, check=False)
+                if zn > 0.0 and z > 0.0:
+                    lr = math.log(z / zn)
+                    lr = self._lo_ratio if lr < self._lo_ratio else (self._hi_ratio if lr > self._hi_ratio else lr)
+                    self._log_ratio_sum += lr
+                    self._n_ratio += 1
+                    self._ratio = math.exp(self._log_ratio_sum / self._n_ratio)
+            zn_obs = z * self._inv_exp
+            en = err * self._inv_tol
+            self._prev = (zn_obs if zn_obs < 2.0 else 2.0, expected * self._inv_exp,
+                          -10.0 if en < -10.0 else (10.0 if en > 10.0 else en), slope / 45.0, speed)
+        terminated = failed or gait_exceeded
+        r_prog = 0.0 if terminated else self.progress_reward
+        r_fail = -self.failure_penalty if terminated else 0.0
+        r_slow = -self.slow_cost * (1.0 - speed)
+        reward = r_prog + r_err + r_depth + r_slow + r_fail
+        truncated = (not terminated) and self._t >= self.max_steps
+        self._last = (slope, 0.0 if failed else 1e-3 * z, failed)
+        info = {"sinkage_mm": z, "expected_mm": expected, "error_mm": err, "slope_deg": slope,
+                "speed": speed, "load_N": load, "candidate": idx, "failed": failed,
+                "gait_exceeded": gait_exceeded, "soil": self._soil, "gravity": g,
+                "backend": self.backend, "step_wall_s": wall,
+                "reward_progress": r_prog, "reward_error": r_err, "reward_depth": r_depth,
+                "reward_slow": r_slow, "reward_failure": r_fail}
+        self._next_footstep()
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), reward, terminated, truncated, info
+
+    # -- helpers for planners and baselines -----------------------------------------------
+    def _candidate(self, candidate_index: int, speed: float) -> tuple[float, float]:
+        if self._t < 0:
+            raise RuntimeError("call reset() first")
+        i = _check_int("candidate_index", candidate_index, 0, self._k - 1)
+        s = check_range("speed", speed, 0.0, 1.0)
+        return self._slopes[i], s
+
+    def oracle_sinkage_mm(self, candidate_index: int, speed: float) -> float:
+        """Sinkage (mm) the backend gives this step on candidate ``candidate_index`` at entry
+        ``speed`` (0 .. 1), on the true (possibly hidden) soil, before the scatter;
+        ``inf`` where the slope fails. Runs the backend (MuJoCo for ``rft``/``dem``)."""
+        slope, s = self._candidate(candidate_index, speed)
+        if self._bekker:
+            if self._model.fails(slope):
+                return math.inf
+            return 1e3 * self._model.sinkage(self._load, slope, self._g, s, check=False)
+        fs = footstep_model(self.backend, self._soil).footstep(self._load, slope, self._g, s)
+        return math.inf if fs.failed else 1e3 * fs.sinkage_m
+
+    def nominal_sinkage_mm(self, candidate_index: int, speed: float) -> float:
+        """Sinkage (mm) of the Reece-Bekker model of Toyoura sand (the nominal soil) at the
+        true gravity and this step's load, on candidate ``candidate_index`` at entry ``speed``;
+        ``inf`` where Toyoura's slope would fail. What a planner blind to the soil expects."""
+        slope, s = self._candidate(candidate_index, speed)
+        if self._nominal.fails(slope):
+            return math.inf
+        return 1e3 * self._nominal.sinkage(self._load, slope, self._g, s, check=False)
+
+    def action_for(self, candidate_index: int, expected_mm: float, speed: float) -> np.ndarray:
+        """The action choosing ``candidate_index``, expecting ``expected_mm`` (clipped to
+        [0, max_expected_mm]; ``inf`` allowed) at entry ``speed`` (clipped to
+        ``step_speed_range``)."""
+        i = _check_int("candidate_index", candidate_index, 0, self._k - 1)
+        e = float(expected_mm)
+        if math.isnan(e):
+            raise ValueError(f"expected_mm must be a number (inf is clipped), got {expected_mm!r}")
+        e = min(max(e, 0.0), self.max_expected_mm)
+        s = min(max(check_finite("speed", speed), self.step_speed_range[0]), self.step_speed_range[1])
+        a0 = -1.0 + (2.0 * i + 1.0) / self._k
+        a1 = 2.0 * e / self.max_expected_mm - 1.0
+        a2 = 2.0 * (s - self._s_lo) / self._s_span - 1.0 if self._s_span > 0 else 0.0
+        return np.array([a0, a1, a2], dtype=np.float32)
+
+    @property
+    def candidate_slopes_deg(self) -> tuple[float, ...]:
+        """Slopes (deg) of this step's candidate footholds."""
+        return tuple(self._slopes)
+
+    @property
+    def true_soil(self) -> str:
+        """The soil of the episode (hidden from the observation when ``observe_soil`` is False)."""
+        return self._soil
+
+    # -- rendering ------------------------------------------------------------------------
+    def _build_scene(self):
+        import mujoco
+
+        from sinkenv.model import GripperIndex, bench_model
+
+        model = bench_model(0.0, self._g, check_timestep=False)
+        data = mujoco.MjData(model)
+        index = GripperIndex.of(model)
+        floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        mat = int(model.geom_matid[floor])
+        self._scene = {"model": model, "data": data, "index": index, "floor": floor, "mat": mat,
+                       "renderer": None}
+        return self._scene
+
+    def _pose(self) -> None:
+        """Tilt the floor to the last foothold's slope and lower the gripper into it."""
+        import mujoco
+
+        from sinkenv.model import ground_quat
+
+        sc = self._scene or self._build_scene()
+        m, d, index = sc["model"], sc["data"], sc["index"]
+        slope, sinkage_m, failed = self._last
+        m.geom_quat[sc["floor"]] = ground_quat(slope)
+        tint = {"toyoura": (1.0, 1.0, 1.0, 1.0), "regolith": (0.62, 0.62, 0.66, 1.0)}[self._soil]
+        m.mat_rgba[sc["mat"]] = (1.0, 0.45, 0.4, 1.0) if failed else tint
+        d.qpos[:] = m.qpos0
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        fromto = np.zeros(6)
+        gap = min(mujoco.mj_geomDistance(m, d, int(g), sc["floor"], 1.0, fromto)
+                  for g in index.collision_geoms)
+        d.qpos[index.slide_qpos] -= gap + sinkage_m
+        mujoco.mj_forward(m, d)
+
+    def render(self):
+        """``rgb_array``: an ``(height, width, 3)`` uint8 frame; ``human``: update the viewer."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; "
+                            "use gym.make('GripperSinkage-v0', render_mode='rgb_array')")
+            return None
+        import mujoco
+
+        from sinkenv.render import palm_camera
+
+        self._pose()
+        sc = self._scene
+        m, d = sc["model"], sc["data"]
+        if self.render_mode == "human":
+            if self._viewer is None:
+                import mujoco.viewer
+
+                try:
+                    self._viewer = mujoco.viewer.launch_passive(m, d)
+                except Exception as exc:
+                    raise RuntimeError(f"render_mode='human' could not open MuJoCo's viewer: {exc}") from exc
+            self._viewer.sync()
+            return None
+        if sc["renderer"] is None:
+            try:
+                sc["renderer"] = mujoco.Renderer(m, height=self.height, width=self.width)
+            except Exception as exc:
+                raise RuntimeError(
+                    "offscreen rendering needs OpenGL: set MUJOCO_GL=egl (Debian: libegl1 "
+                    f"libegl-mesa0) or MUJOCO_GL=osmesa; MuJoCo said: {exc}") from exc
+            opt = mujoco.MjvOption()
+            opt.geomgroup[:] = 0
+            opt.geomgroup[0] = 1  # the floor
+            opt.geomgroup[2] = 1  # the gripper's visual geoms
+            sc["option"] = opt
+        renderer = sc["renderer"]
+        renderer.update_scene(d, camera=palm_camera(m, d), scene_option=sc["option"])
+        return renderer.render().copy()
+
+    def close(self):
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+        if self._scene is not None and self._scene.get("renderer") is not None:
+            self._scene["renderer"].close()
+        self._scene = None
+        super().close()
