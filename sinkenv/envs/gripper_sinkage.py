@@ -29,8 +29,8 @@ GRAVITY_LIMIT = (0.1, 100.0)
 SLOPE_LIMIT_DEG = (0.0, 45.0)
 #: the soil-ratio statistic only counts steps on slopes up to this, deg (see the class docstring)
 RATIO_SLOPE_MAX_DEG = 30.0
-#: how many footsteps' random numbers are drawn at once (one numpy call per block)
-_BLOCK = 64
+#: footsteps' random numbers drawn at once: the first block after a seeded reset, the largest
+_FIRST_BLOCK, _BLOCK = 8, 256
 
 
 def _human_render_available() -> bool:
@@ -105,13 +105,13 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     |-----|-------------------------|-----|-----|---------------------------------------------------------------------------|------|
     | 0   | foothold                | -1  | 1   | candidate ``min(floor((a + 1) / 2 * K), K - 1)``; -1 is candidate 0, the nearest (straight ahead) | index |
     | 1   | expected sinkage        | -1  | 1   | ``(a + 1) / 2 * max_expected_mm``                                          | mm   |
-    | 2   | step (entry) speed      | -1  | 1   | ``lo + (a + 1) / 2 * (hi - lo)`` of ``step_speed_range``; 0 is the bench's slow (quasi-static) entry, 1 its fast entry | - |
+    | 2   | step (entry) speed      | -1  | 1   | ``lo + (a + 1) / 2 * (hi - lo)`` of ``step_speed_range``; 0 is the bench's slow (quasi-static) entry, 1 its fast entry (``rft``/``dem``: the fast entry from 0.5) | - |
 
     :meth:`action_for` builds the action for a candidate, an expected depth (mm) and a speed.
 
     ## Observation Space
     The observation space is a `Box(low, high, (K + 11,), float32)` with ``K = n_candidates``
-    (14 by default). Lengths are normalised by ``max_expected_mm`` (60 mm by default), slopes
+    (16 by default). Lengths are normalised by ``max_expected_mm`` (60 mm by default), slopes
     by 45 deg, the load by the bench's 66 N, gravity by Earth's 9.81 m/s^2. The "previous"
     entries are 0 at the start of an episode.
 
@@ -161,7 +161,9 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     (``gravity="random"``: Earth, Moon or Mars, uniform), unless ``reset(options=...)`` sets
     them (``{"soil": "regolith", "gravity": "moon"}``). Per footstep: ``K`` candidate slopes
     uniform in ``slope_range`` and the payload factor. All from ``np_random``: the environment
-    is deterministic for a seed of ``reset(seed=...)``.
+    is deterministic for a seed of ``reset(seed=...)`` (a reset without a seed continues the
+    random stream). ``info`` of ``reset``: ``soil``, ``gravity``, ``backend``, ``load_N`` and
+    ``candidate_slopes_deg``.
 
     ## Episode End
     ### Termination
@@ -185,7 +187,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     | `load_jitter`       | float              | `0.1`           | payload factor per step, uniform in 1 +- this, [0, 0.5] |
     | `step_speed_range`  | (float, float)     | `(0, 1)`        | entry speeds the action maps to, within [0, 1] |
     | `max_steps`         | int                | `50`            | footsteps per episode (truncation) |
-    | `n_candidates`      | int                | `3`             | candidate footholds per step, 1 .. 8 |
+    | `n_candidates`      | int                | `5`             | candidate footholds per step, 1 .. 8 |
     | `max_expected_mm`   | float              | `60`            | largest expected sinkage an action can state, mm |
     | `gait_tolerance_mm` | float              | `8`             | largest sinkage error the gait absorbs, mm |
     | `sinkage_noise`     | float              | `0.05`          | sigma of the lognormal sinkage scatter, [0, 1] |
@@ -206,7 +208,8 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     and the reward terms.
 
     Helpers (through ``env.unwrapped``): :meth:`oracle_sinkage_mm` (the backend's sinkage on
-    the true soil before the scatter), :meth:`nominal_sinkage_mm`, :meth:`action_for`.
+    the true soil before the scatter), :meth:`model_sinkage_mm` (the fast model of a named
+    soil), :meth:`nominal_sinkage_mm` (of Toyoura), :meth:`action_for`.
 
     ## Rendering
     ``rgb_array`` frames show the MuJoCo gripper on the last footstep's slope, lowered by its
@@ -224,7 +227,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                  slope_range: tuple[float, float] = (0.0, 40.0), robot_mass: float = ROBOT_MASS,
                  legs_in_stance: int = LEGS_IN_STANCE, load_jitter: float = 0.1,
                  step_speed_range: tuple[float, float] = (0.0, 1.0), max_steps: int = 50,
-                 n_candidates: int = 3, max_expected_mm: float = 60.0,
+                 n_candidates: int = 5, max_expected_mm: float = 60.0,
                  gait_tolerance_mm: float = 8.0, sinkage_noise: float = 0.05,
                  observe_soil: bool | None = None, observe_gravity: bool = True,
                  error_scale_mm: float = 5.0, depth_cost: float = 0.02, slow_cost: float = 0.05,
@@ -330,6 +333,8 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         self._slopes: list[float] = [0.0] * k
         self._load = 0.0
         self._scatter = 1.0
+        self._slope_lo, self._slope_span = self.slope_range[0], self.slope_range[1] - self.slope_range[0]
+        self._blk_n = 0
         self._last = (self.slope_range[0], 0.0, False)  # (slope, sinkage m, failed) for render
         self._scene = None
         self._viewer = None
@@ -371,7 +376,8 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         self._log_ratio_sum = 0.0
         self._n_ratio = 0
         self._ratio = 0.0
-        self._draw_block()
+        if seed is not None or self._blk_n == 0:
+            self._draw_block(_FIRST_BLOCK)  # else the episode continues the random stream
         self._next_footstep()
         self._last = (self._slopes[0], 0.0, False)
         info = {"soil": self._soil, "gravity": self._g, "backend": self.backend,
@@ -380,24 +386,25 @@ class GripperSinkageEnv(gym.Env, EzPickle):
             self.render()
         return self._obs(), info
 
-    def _draw_block(self) -> None:
-        """Random numbers of the next ``_BLOCK`` footsteps, in one numpy call each."""
+    def _draw_block(self, n: int) -> None:
+        """Random numbers of the next ``n`` footsteps, in two numpy calls."""
         rng = self.np_random
-        lo, hi = self.slope_range
-        self._blk_slopes = rng.uniform(lo, hi, size=(_BLOCK, self._k)).tolist()
-        j = self.load_jitter
-        self._blk_load = (self._base_load * rng.uniform(1.0 - j, 1.0 + j, size=_BLOCK)).tolist()
-        self._blk_scatter = np.exp(self.sinkage_noise * rng.standard_normal(_BLOCK)).tolist()
-        self._blk_i = 0
+        self._blk_u = rng.random(n * (self._k + 1)).tolist()  # K slopes, the payload factor
+        self._blk_z = rng.standard_normal(n).tolist()  # the sinkage scatter
+        self._blk_i, self._blk_n = 0, n
 
     def _next_footstep(self) -> None:
         i = self._blk_i
-        if i >= _BLOCK:
-            self._draw_block()
+        if i >= self._blk_n:  # blocks grow, so short episodes draw little and long ones rarely
+            self._draw_block(min(2 * self._blk_n, _BLOCK))
             i = 0
-        self._slopes = self._blk_slopes[i]
-        self._load = self._blk_load[i]
-        self._scatter = self._blk_scatter[i]
+        k = self._k
+        b = i * (k + 1)
+        u = self._blk_u
+        lo, span = self._slope_lo, self._slope_span
+        self._slopes = [lo + span * x for x in u[b:b + k]]
+        self._load = self._base_load * (1.0 + self.load_jitter * (2.0 * u[b + k] - 1.0))
+        self._scatter = math.exp(self.sinkage_noise * self._blk_z[i])
         self._blk_i = i + 1
 
     def _obs(self) -> np.ndarray:
@@ -510,14 +517,23 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         fs = footstep_model(self.backend, self._soil).footstep(self._load, slope, self._g, s)
         return math.inf if fs.failed else 1e3 * fs.sinkage_m
 
-    def nominal_sinkage_mm(self, candidate_index: int, speed: float) -> float:
-        """Sinkage (mm) of the Reece-Bekker model of Toyoura sand (the nominal soil) at the
-        true gravity and this step's load, on candidate ``candidate_index`` at entry ``speed``;
-        ``inf`` where Toyoura's slope would fail. What a planner blind to the soil expects."""
+    def model_sinkage_mm(self, candidate_index: int, speed: float, soil: str) -> float:
+        """Sinkage (mm) of the Reece-Bekker model of ``soil`` at the true gravity and this
+        step's load, on candidate ``candidate_index`` at entry ``speed`` (0 .. 1), before the
+        scatter; ``inf`` where that soil's slope would fail. With the ``bekker`` backend and
+        the true soil this is :meth:`oracle_sinkage_mm`."""
+        if soil not in self._models:
+            raise ValueError(f"soil must be one of {SOIL_CHOICES}, got {soil!r}")
         slope, s = self._candidate(candidate_index, speed)
-        if self._nominal.fails(slope):
+        model = self._models[soil]
+        if model.fails(slope):
             return math.inf
-        return 1e3 * self._nominal.sinkage(self._load, slope, self._g, s, check=False)
+        return 1e3 * model.sinkage(self._load, slope, self._g, s, check=False)
+
+    def nominal_sinkage_mm(self, candidate_index: int, speed: float) -> float:
+        """:meth:`model_sinkage_mm` of Toyoura sand, the nominal soil: what a model-based
+        planner that does not know the soil expects (``inf`` where Toyoura would fail)."""
+        return self.model_sinkage_mm(candidate_index, speed, "toyoura")
 
     def action_for(self, candidate_index: int, expected_mm: float, speed: float) -> np.ndarray:
         """The action choosing ``candidate_index``, expecting ``expected_mm`` (clipped to
@@ -555,6 +571,10 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         index = GripperIndex.of(model)
         floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
         mat = int(model.geom_matid[floor])
+        if hasattr(model, "geom_sameframe"):
+            # the floor was compiled untilted, in its body's frame: MuJoCo would then copy the
+            # world frame to it and ignore a new geom_quat; make it compute the geom's frame
+            model.geom_sameframe[floor] = 0
         self._scene = {"model": model, "data": data, "index": index, "floor": floor, "mat": mat,
                        "renderer": None}
         return self._scene
