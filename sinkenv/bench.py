@@ -25,6 +25,8 @@ from sinkenv.soils import SOILS
 from sinkenv.validation import check_range
 
 ENTRIES = ("slow", "fast")
+#: below this gravity (m/s^2) the sand backends refuse: no frictional strength, no settled bed
+SOIL_GRAVITY_MIN = 0.1
 BACKENDS = ("dem", "rft", "bekker", "rigid")
 BENCH_CALIBRATION_FILE = "bench_calibration.json"
 
@@ -129,8 +131,17 @@ class BenchCase:
         if self.soil not in SOILS:
             raise ValueError(f"soil must be one of {SOILS}, got {self.soil!r}")
         object.__setattr__(self, "gravity", gravity_value(self.gravity))
+        if self.backend != "rigid" and self.gravity < SOIL_GRAVITY_MIN:
+            # a cohesionless sand has no strength without weight, and a bed would not settle
+            raise ValueError(f"gravity must be at least {SOIL_GRAVITY_MIN:g} m/s^2 for a sand "
+                             f"backend ({self.backend}), got {self.gravity:g}: cohesionless "
+                             "sand has no strength without weight")
         if self.peak_load is not None:
             check_range("peak_load", self.peak_load, 5.0, 1000.0, "N")
+        if self.backend == "rft":
+            from sinkenv.terramechanics.bekker import warn_outside_fitted
+
+            warn_outside_fitted("rft", self.peak_load or 66.0, self.gravity)
 
     def ground(self, progress: bool = False, offset: float = 0.0):
         """The ground model of this case (the DEM bed is prepared through the cache);

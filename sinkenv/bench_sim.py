@@ -22,12 +22,7 @@ from sinkenv.load_law import FastEntry, LoadLaw, SlowEntry, step
 from sinkenv.model import GripperIndex, ModelError, bench_model
 
 
-class SimulationError(RuntimeError):
-    """A numerical blow-up (NaN, runaway velocity) detected during a simulation."""
-
-
-class SlopeFailure(SimulationError):
-    """The bed avalanched when tilted to the slope: there is no sinkage to report."""
+from sinkenv.errors import SimulationError, SlopeFailure  # noqa: E402,F401  (re-exported)
 
 
 class Ground(Protocol):

@@ -64,6 +64,23 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_chart(args: argparse.Namespace) -> int:
+    from sinkenv.chart import run_chart
+    from sinkenv.plots import plot_cost_error
+
+    out = run_chart(args.json, progress=not args.quiet)
+    print(f"{'backend':>7} {'setting':<28} {'s/step':>9} {'MAPE %':>7}  failed")
+    for p in out["points"]:
+        w = "-" if p["wall_s_per_step"] is None else f"{p['wall_s_per_step']:.3g}"
+        print(f"{p['backend']:>7} {p['setting']:<28} {w:>9} {p['mape_percent']:7.1f}  "
+              f"{','.join(f'{s:g}' for s in p['failed_slopes']) or '-'}")
+    print(f"wrote {args.json}")
+    if args.plot:
+        plot_cost_error(out["points"], args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
 def _cmd_calibrate(args: argparse.Namespace) -> int:
     from sinkenv.bench_calibration import calibrate_fill_friction
 
@@ -171,6 +188,13 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--plot", type=Path, default=None)
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     b.set_defaults(func=_cmd_bench)
+
+    ch = sub.add_parser("chart", help="cost against error of every sinkage method (resumable)")
+    ch.add_argument("--json", type=Path, default=Path("benchmarks/results/chart.json"),
+                    help="results file; finished cases in it are not rerun")
+    ch.add_argument("--plot", type=Path, default=None)
+    ch.add_argument("--quiet", action="store_true")
+    ch.set_defaults(func=_cmd_chart)
 
     rp = sub.add_parser("repose", help="angle of repose by the lifting-cylinder test")
     rp.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")

@@ -130,3 +130,29 @@ def plot_convergence(cases: dict, path: str | Path, tolerance: float = 0.03) -> 
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
     return _save(fig, path)
+
+
+def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
+    """Wall time per footstep (log x) against mean error over the bench's points."""
+    colours = {"bekker": "tab:green", "rft": "tab:orange", "dem": "tab:blue", "rigid": "tab:gray"}
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    for p in points:
+        if p["wall_s_per_step"] is None:
+            continue
+        ax.scatter(p["wall_s_per_step"], p["mape_percent"], s=60,
+                   color=colours.get(p["backend"], "k"), zorder=3)
+        note = f"{p['backend']}: {p['setting']}"
+        if p["failed_slopes"]:
+            note += f"\n(fails at {', '.join(f'{s:g}' for s in p['failed_slopes'])} deg)"
+        ax.annotate(note, (p["wall_s_per_step"], p["mape_percent"]), textcoords="offset points",
+                    xytext=(6, 4), fontsize=8)
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time of one footstep (5 N to 66 N), s")
+    ax.set_ylabel("mean |error| over the bench's 0/15/25/35 deg points, %")
+    ax.axhline(13.5, color="k", lw=0.8, ls="--")
+    ax.text(ax.get_xlim()[0] * 1.5 if ax.get_xlim()[0] > 0 else 1e-6, 14.5,
+            "study's commercial MBD+DEM (flat ground only): 13.5 %, 9 h per run", fontsize=8)
+    ax.set_ylim(bottom=0)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.set_title(title or "Cost against error of every sinkage method")
+    return _save(fig, path)

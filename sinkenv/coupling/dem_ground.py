@@ -124,6 +124,8 @@ class DEMGround:
         self.contacts = GeomContacts(self.engine, model.geom_type[self.geoms],
                                      model.geom_size[self.geoms], gbody, len(self.bodies))
         self._wrench = np.zeros((len(self.bodies), 6))
+        self.gtype = model.geom_type[self.geoms].copy()
+        self.gsize = model.geom_size[self.geoms].copy()
         data.xfrc_applied[self.bodies] = 0.0
 
     @staticmethod
@@ -187,17 +189,50 @@ class DEMGround:
                 gpos = gpos + gvel * e.dt
                 com = com + vel * e.dt
             fext, text, wrench = self.contacts.compute(gpos, gmat, com, vel, omega)
+            self.max_depth_ratio = max(self.max_depth_ratio, self.contacts.worst_depth_ratio)
+            self._check_edges(gpos, gmat, data.time)
             try:
                 e.step(1, fext, text)
             except DEMBlowUpError as exc:
                 raise SimulationError(f"DEM bed blew up at t = {data.time:.4f} s: {exc}") from exc
             self._wrench += wrench
-            self.max_depth_ratio = max(self.max_depth_ratio, self.contacts.worst_depth_ratio)
         self._wrench /= self.substeps
         out = data.xfrc_applied
         out[self.bodies, :3] = self._wrench[:, :3] @ R.T
         out[self.bodies, 3:] = self._wrench[:, 3:] @ R.T
         self.n_steps += 1
+
+    def lowest_points(self, gpos: np.ndarray, gmat: np.ndarray) -> np.ndarray:
+        """Bed-frame height of each geom's lowest point (exact for sphere, capsule,
+        cylinder and box)."""
+        az = np.abs(gmat.reshape(-1, 3, 3)[:, 2, :])  # |bed z . geom axes|
+        r, h = self.gsize[:, 0], self.gsize[:, 1]
+        low = gpos[:, 2].copy()
+        T = mujoco.mjtGeom
+        box = self.gtype == T.mjGEOM_BOX
+        low[box] -= np.einsum("gi,gi->g", az[box], self.gsize[box])
+        cap = self.gtype == T.mjGEOM_CAPSULE
+        low[cap] -= az[cap, 2] * h[cap] + r[cap]
+        cyl = self.gtype == T.mjGEOM_CYLINDER
+        low[cyl] -= az[cyl, 2] * h[cyl] + r[cyl] * np.sqrt(np.clip(1 - az[cyl, 2] ** 2, 0, 1))
+        sph = self.gtype == T.mjGEOM_SPHERE
+        low[sph] -= r[sph]
+        return low
+
+    def _check_edges(self, gpos: np.ndarray, gmat: np.ndarray, t: float) -> None:
+        """Refuse to go on past the DEM's edges: a particle centre inside a geom (clipping,
+        the study's failure above 50 N), or a geom at the sandbox floor (the box, not the
+        sand, would carry the load)."""
+        if self.contacts.worst_depth_ratio >= 1.0:
+            raise SimulationError(
+                f"particle clipping at t = {t:.4f} s: a grain centre is inside a gripper geom "
+                f"(overlap {self.contacts.worst_depth_ratio:.2f} radii); the load is beyond what "
+                "this particle size resolves")
+        low = float(np.min(self.lowest_points(gpos, gmat)))
+        if low < 0.0:
+            raise SimulationError(
+                f"the gripper reached the sandbox floor at t = {t:.4f} s ({-1e3 * low:.2f} mm "
+                "into it): the bed is too shallow for this load")
 
     def clipped(self) -> bool:
         """True if a particle centre has ever been inside a gripper geom."""

@@ -31,6 +31,7 @@ import warnings
 from dataclasses import dataclass
 
 from sinkenv.constants import GRIPPER_DIAMETER, PRELOAD
+from sinkenv.errors import SlopeFailure
 from sinkenv.terramechanics.slope_law import SlopeLaw
 from sinkenv.validation import check_range
 
@@ -48,8 +49,21 @@ class OutOfRangeWarning(UserWarning):
     """A fast sinkage model evaluated outside the range it was fitted on."""
 
 
-class SlopeFailureError(RuntimeError):
-    """The slope is at or beyond the soil's friction angle: the bed fails, no sinkage."""
+def warn_outside_fitted(backend: str, load: float, gravity: float, stacklevel: int = 3) -> bool:
+    """Warn (:class:`OutOfRangeWarning`) beyond twice the fitted load or outside the gravity
+    range the fast backends were checked on; True if it warned."""
+    warned = False
+    if load > 2.0 * LOAD_FITTED_N[1]:
+        warnings.warn(f"{backend}: load {load:g} N is beyond twice the fitted range "
+                      f"{LOAD_FITTED_N} N: the model is extrapolated", OutOfRangeWarning,
+                      stacklevel=stacklevel)
+        warned = True
+    if not GRAVITY_FITTED[0] <= gravity <= GRAVITY_FITTED[1]:
+        warnings.warn(f"{backend}: gravity {gravity:g} m/s^2 is outside {GRAVITY_FITTED} m/s^2, "
+                      "where the rho*g scaling of a cohesionless sand was checked",
+                      OutOfRangeWarning, stacklevel=stacklevel)
+        warned = True
+    return warned
 
 
 def vesic_n_gamma(phi_deg: float) -> float:
@@ -101,7 +115,7 @@ class BekkerModel:
         c = math.cos(math.radians(slope_deg))
         f = self.slope_law.bearing_factor(slope_deg)
         if f <= 0.0:
-            raise SlopeFailureError(
+            raise SlopeFailure(
                 f"slope_deg {slope_deg:g} is at or beyond the {self.soil} friction angle "
                 f"({self.friction_angle_deg:g} deg): the slope fails, there is no sinkage")
         p_ref = self.density * gravity * self.diameter * self.k_phi * f
@@ -112,7 +126,7 @@ class BekkerModel:
         """Sinkage (m) from the preload at vertical ``load`` (N) on ``slope_deg``, ``gravity``
         (m/s^2), entry ``speed`` (0 slow .. 1 the bench's fast entry).
 
-        Raises ValueError for impossible input, :class:`SlopeFailureError` when the slope
+        Raises ValueError for impossible input, :class:`~sinkenv.errors.SlopeFailure` when the slope
         fails; warns (:class:`OutOfRangeWarning`) outside the fitted load and gravity range.
         """
         if check:
@@ -133,13 +147,7 @@ class BekkerModel:
         check_range("slope_deg", slope_deg, 0.0, 45.0, "deg")
         check_range("gravity", gravity, *GRAVITY_LIMIT, "m/s^2")
         check_range("speed", speed, 0.0, 1.0)
-        if load > 2.0 * LOAD_FITTED_N[1]:
-            warnings.warn(f"load {load:g} N is beyond twice the fitted range {LOAD_FITTED_N} N: "
-                          "the pressure-sinkage law is extrapolated", OutOfRangeWarning, stacklevel=3)
-        if not GRAVITY_FITTED[0] <= gravity <= GRAVITY_FITTED[1]:
-            warnings.warn(f"gravity {gravity:g} m/s^2 is outside {GRAVITY_FITTED} m/s^2, where the "
-                          "rho*g scaling of a cohesionless sand was checked", OutOfRangeWarning,
-                          stacklevel=3)
+        warn_outside_fitted("bekker", load, gravity, stacklevel=4)
 
     @classmethod
     def calibrated(cls, soil: str = "toyoura") -> "BekkerModel":

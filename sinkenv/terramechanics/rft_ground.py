@@ -15,7 +15,8 @@ tangential spring of a DEM contact): ``u += v dt``; the trial force ``k |u|`` is
 resultant for the loading direction ``u / |u|``; at the cap the body flows plastically and
 ``u`` is shortened to the cap. ``k = m (OMEGA_DT / dt)^2`` (``m`` the body's mass) keeps the
 explicit exchange stable (a spring of period ``2 pi / OMEGA_DT`` steps); the elastic give this
-adds to the sinkage is reported (``rft_max_elastic_mm``, 0.09 mm at 66 N).
+adds to the sinkage is reported (``rft_final_elastic_mm``: 0.09 mm at 66 N, slow entry;
+``rft_max_elastic_mm`` also counts the transients of a fast drop).
 
 The slope: the ground plane is the tilted floor, depth is vertical depth below it, and the
 stresses are scaled by the slope law's bearing factor (the same law as the Bekker backend,
@@ -252,10 +253,16 @@ class RFTGround:
         self.max_depth = max(self.max_depth, float(self._depth.max()))
         self.max_elastic = max(self.max_elastic, float(np.linalg.norm(self.u, axis=1).max()))
 
+    @property
+    def elastic_now(self) -> float:
+        """Largest elastic give of any body now, m (the regularisation's share of the sinkage)."""
+        return float(np.linalg.norm(self.u, axis=1).max())
+
     def summary(self) -> dict:
         return {"rft_xi": self.xi, "rft_elements": int(len(self.area)),
                 "rft_max_depth_mm": 1e3 * self.max_depth,
-                "rft_max_elastic_mm": 1e3 * self.max_elastic}
+                "rft_max_elastic_mm": 1e3 * self.max_elastic,
+                "rft_final_elastic_mm": 1e3 * self.elastic_now}
 
 
 def calibrated_xi(soil: str = "toyoura") -> float:

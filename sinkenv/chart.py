@@ -1,0 +1,101 @@
+"""One chart of cost against error for every sinkage method (``sinkenv chart``).
+
+Each point is a backend at one setting. Its cost is the wall time of one footstep (one load
+cycle from the 5 N preload to 66 N; for the DEM, one footprint on a cached bed, bed
+preparation excluded and reported apart); its error is the mean absolute percentage
+difference from the bench's four measured points (0, 15, 25, 35 deg; slow entry, as
+measured). A method that reports a slope failure where the bench measured a sinkage scores
+100 % at that point (and the point lists it under ``failed_slopes``).
+
+What each backend was fitted to is in the README: only the 0-degree point (and the repose
+angles), so the 15, 25 and 35 degree errors are predictions for every method.
+
+Every finished case is written atomically to the results file; a rerun resumes.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+from tqdm import tqdm
+
+from sinkenv.bench import BenchCase, DEMSettings
+from sinkenv.bench_sim import SlopeFailure
+from sinkenv.io import write_json_atomic
+from sinkenv.reference import bench_sinkage
+
+
+@dataclass(frozen=True)
+class ChartSetting:
+    backend: str
+    label: str
+    dem: DEMSettings = field(default_factory=DEMSettings)
+
+
+def default_settings() -> list[ChartSetting]:
+    """The chart's points: the fast backends, the rigid floor, the DEM at three time scalings."""
+    base = DEMSettings()
+    return [
+        ChartSetting("bekker", "closed form"),
+        ChartSetting("rft", "2 mm elements"),
+        ChartSetting("rigid", "no soil"),
+        *[ChartSetting("dem", f"r 4 mm, E x0.1, time x{k:g}", replace(base, time_compression=k))
+          for k in (20.0, 10.0, 5.0)],
+    ]
+
+
+def _key(s: ChartSetting, slope: float) -> str:
+    return f"{s.backend}|{s.label}|{slope:g}"
+
+
+def run_point(setting: ChartSetting, slope: float) -> dict:
+    """One bench case (slow entry, 66 N, Earth, Toyoura) of the chart."""
+    case = BenchCase(slope_deg=slope, entry="slow", backend=setting.backend, dem=setting.dem)
+    t0 = time.perf_counter()
+    try:
+        r = case.run()
+    except SlopeFailure as exc:
+        return {"slope_deg": slope, "failed": True, "error": str(exc),
+                "total_wall_s": time.perf_counter() - t0}
+    n_steps = len(setting.dem.footprints) if setting.backend == "dem" else 1
+    return {"slope_deg": slope, "failed": False, "sinkage_mm": 1e3 * r.sinkage_m,
+            "wall_s_per_step": r.wall_s / n_steps, "prepare_s": r.extras.get("prepare_s", 0.0),
+            "total_wall_s": time.perf_counter() - t0}
+
+
+def summarise(setting: ChartSetting, runs: list[dict]) -> dict:
+    ref = bench_sinkage()
+    errs, walls, failed = [], [], []
+    for r in runs:
+        z_ref = 1e3 * ref[r["slope_deg"]]
+        if r["failed"]:
+            errs.append(100.0)
+            failed.append(r["slope_deg"])
+        else:
+            errs.append(100.0 * abs(r["sinkage_mm"] - z_ref) / z_ref)
+            walls.append(r["wall_s_per_step"])
+    return {"backend": setting.backend, "setting": setting.label,
+            "wall_s_per_step": sum(walls) / len(walls) if walls else None,
+            "mape_percent": sum(errs) / len(errs), "failed_slopes": failed,
+            "errors_percent": dict(zip([f"{r['slope_deg']:g}" for r in runs], errs)),
+            "sinkage_mm": {f"{r['slope_deg']:g}": r.get("sinkage_mm") for r in runs}}
+
+
+def run_chart(path: Path, settings: list[ChartSetting] | None = None,
+              progress: bool = True) -> dict:
+    """Run (or resume) every point; return ``{"points": [...], "runs": {...}}``."""
+    settings = settings or default_settings()
+    slopes = sorted(bench_sinkage())
+    done = json.loads(path.read_text())["runs"] if path.is_file() else {}
+    todo = [(s, a) for s in settings for a in slopes if _key(s, a) not in done]
+    for s, a in tqdm(todo, desc="chart", unit="case", disable=not progress):
+        done[_key(s, a)] = run_point(s, a)
+        write_json_atomic(path, {"points": [], "runs": done})
+    points = [summarise(s, [done[_key(s, a)] for a in slopes]) for s in settings]
+    out = {"points": points, "runs": done,
+           "settings": {s.label: asdict(s.dem) for s in settings if s.backend == "dem"}}
+    write_json_atomic(path, out)
+    return out

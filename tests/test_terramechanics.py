@@ -1,0 +1,178 @@
+"""The cheap sinkage models: Bekker/Reece with the slope law, and RFT on the gripper."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import mujoco
+import numpy as np
+import pytest
+
+from sinkenv.errors import SlopeFailure
+from sinkenv.reference import bench_sinkage
+from sinkenv.terramechanics.bekker import (WONG_DRY_SAND, BekkerModel, OutOfRangeWarning,
+                                           plate_sinkage)
+from sinkenv.terramechanics.rft import alpha, element_force
+from sinkenv.terramechanics.rft_ground import geom_elements
+from sinkenv.terramechanics.slope_law import SlopeLaw, shear_level
+
+
+@pytest.fixture(scope="module")
+def bekker():
+    return BekkerModel.calibrated("toyoura")
+
+
+# ---------------------------------------------------------------- slope law
+def test_slope_law_keeps_full_bearing_on_flat_ground_and_none_at_the_friction_angle():
+    law = SlopeLaw(34.0)
+    assert law.bearing_factor(0.0) == 1.0
+    assert law.bearing_factor(34.0) == pytest.approx(0.0, abs=1e-12)
+    assert not law.fails(33.9) and law.fails(34.0)
+    assert shear_level(15.0, 34.0) == pytest.approx(math.tan(math.radians(15)) / math.tan(math.radians(34)))
+
+
+def test_fast_entry_sinks_more_only_on_slopes_and_by_at_most_ten_percent():
+    law = SlopeLaw(34.0)
+    assert law.speed_factor(0.0, 1.0) == 1.0
+    assert 1.0 < law.speed_factor(25.0, 1.0) < law.speed_factor(33.0, 1.0) <= 1.10
+    assert law.speed_factor(25.0, 0.0) == 1.0
+
+
+# ---------------------------------------------------------------- Bekker
+def test_published_dry_sand_predicts_far_too_little_sinkage_for_this_foot():
+    z = plate_sinkage(66.0, **WONG_DRY_SAND)
+    assert z < 0.25 * bench_sinkage()[0.0]
+
+
+def test_calibrated_bekker_hits_the_zero_degree_point_it_was_fitted_to(bekker):
+    assert bekker.sinkage(66.0, 0.0) == pytest.approx(bench_sinkage()[0.0], rel=1e-6)
+    assert bekker.sinkage(5.0, 0.0) == 0.0  # read from the 5 N preload, as on the bench
+
+
+def test_sinkage_grows_with_load_and_with_slope(bekker):
+    loads = np.linspace(5, 66, 13)
+    curve = bekker.curve(loads, 10.0)
+    assert np.all(np.diff(curve) > 0)
+    by_slope = [bekker.sinkage(66.0, s) for s in range(0, 34, 3)]
+    assert np.all(np.diff(by_slope) > 0)
+
+
+def test_same_robot_mass_sinks_the_same_under_any_gravity(bekker):
+    """rho g scaling: a lighter load on a weaker sand (the study's lunar observation)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OutOfRangeWarning)
+        earth = bekker.sinkage(20 * 9.81 / 3, 0.0, 9.81)
+        moon = bekker.sinkage(20 * 1.62 / 3, 0.0, 1.62)
+    # the absolute depths are equal; read from the fixed 5 N preload the Moon's is smaller
+    assert moon < earth
+    assert bekker.depth(20 * 1.62 / 3, 0.0, 1.62) == pytest.approx(bekker.depth(20 * 9.81 / 3, 0.0, 9.81))
+
+
+def test_a_slope_at_the_angle_of_repose_is_a_failure_not_a_sinkage(bekker):
+    assert bekker.fails(34.0)
+    with pytest.raises(SlopeFailure, match="slope"):
+        bekker.sinkage(66.0, 35.0)
+
+
+def test_regolith_is_predicted_stiffer_than_toyoura():
+    reg = BekkerModel.calibrated("regolith")
+    assert reg.sinkage(66.0) < BekkerModel.calibrated("toyoura").sinkage(66.0)
+    assert not reg.fails(35.0) and reg.fails(39.0)
+
+
+@pytest.mark.parametrize("kw, name", [
+    ({"load": -1.0}, "load"), ({"load": 2000.0}, "load"), ({"load": math.nan}, "load"),
+    ({"slope_deg": 50.0}, "slope_deg"), ({"gravity": 0.01}, "gravity"), ({"speed": 1.5}, "speed"),
+])
+def test_bekker_refuses_impossible_input_naming_the_parameter(bekker, kw, name):
+    args = {"load": 66.0, "slope_deg": 0.0, "gravity": 9.81, "speed": 0.0, **kw}
+    with pytest.raises(ValueError, match=name):
+        bekker.sinkage(**args)
+
+
+def test_bekker_warns_outside_its_fitted_range(bekker):
+    with pytest.warns(OutOfRangeWarning, match="load"):
+        bekker.sinkage(300.0, 0.0)
+    with pytest.warns(OutOfRangeWarning, match="gravity"):
+        bekker.sinkage(30.0, 0.0, gravity=0.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        bekker.sinkage(66.0, 20.0, gravity=9.81)  # inside: silent
+
+
+# ---------------------------------------------------------------- RFT stresses
+def test_generic_coefficients_are_normalised_to_one_for_a_plate_pushed_down():
+    assert alpha(0.0, math.pi / 2, False)[1] == pytest.approx(1.0)
+
+
+def test_symmetry_settles_the_horizontal_basis():
+    """A horizontal plate pushed straight down feels no horizontal force: the cosine basis
+    gives none, the sine basis a spurious one."""
+    p, n, a = geom_elements(mujoco.mjtGeom.mjGEOM_BOX, np.array([0.02, 0.02, 0.001]))
+    down = np.array([0.0, 0.0, -1.0])
+    for basis, expect_zero in (("cos", True), ("sin", False)):
+        f = sum(element_force(nn, down, 0.01, aa, 1e6, basis == "sin") for nn, aa in zip(n, a))
+        ratio = math.hypot(f[0], f[1]) / f[2]
+        assert (ratio < 1e-9) if expect_zero else (ratio > 0.05), (basis, ratio)
+
+
+def test_mirror_image_motion_gets_the_mirror_image_force():
+    n, v = np.array([0.6, 0.0, -0.8]), np.array([0.5, 0.2, -1.0])
+    f = element_force(n, v, 0.02, 1e-4, 1e6, False)
+    m = np.array([-1.0, 1.0, 1.0])
+    g = element_force(n * m, v * m, 0.02, 1e-4, 1e6, False)
+    np.testing.assert_allclose(g, f * m, atol=1e-12)
+
+
+def test_only_the_leading_side_resists_and_the_force_opposes_the_motion():
+    n = np.array([1.0, 0.0, 0.0])
+    assert np.all(element_force(n, np.array([-1.0, 0.0, 0.0]), 0.02, 1e-4, 1e6, False) == 0)
+    f = element_force(n, np.array([1.0, 0.0, 0.0]), 0.02, 1e-4, 1e6, False)
+    assert f[0] < 0
+    assert np.all(element_force(n, n, -0.01, 1e-4, 1e6, False) == 0)  # above the surface
+
+
+@pytest.mark.parametrize("gtype, size, area", [
+    (mujoco.mjtGeom.mjGEOM_SPHERE, [0.01, 0, 0], 4 * math.pi * 0.01**2),
+    (mujoco.mjtGeom.mjGEOM_CAPSULE, [0.006, 0.012, 0], 4 * math.pi * 0.006**2 + 2 * math.pi * 0.006 * 0.024),
+    (mujoco.mjtGeom.mjGEOM_CYLINDER, [0.03, 0.01, 0], 2 * math.pi * 0.03**2 + 2 * math.pi * 0.03 * 0.02),
+    (mujoco.mjtGeom.mjGEOM_BOX, [0.005, 0.007, 0.006], 8 * (0.005 * 0.007 + 0.007 * 0.006 + 0.005 * 0.006)),
+])
+def test_surface_elements_cover_each_geom_with_unit_outward_normals(gtype, size, area):
+    p, n, a = geom_elements(gtype, np.array(size, float))
+    assert a.sum() == pytest.approx(area, rel=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-12)
+    assert np.all(np.einsum("ij,ij->i", p, n) > 0)  # outward from the geom's centre
+
+
+# ---------------------------------------------------------------- RFT on the gripper
+@pytest.fixture(scope="module")
+def rft_bench():
+    from sinkenv.bench_sim import GripperBench
+    from sinkenv.load_law import FastEntry
+    from sinkenv.terramechanics.rft_ground import RFTGround
+
+    ground = RFTGround()
+    bench = GripperBench(0.0, ground=ground)
+    result = bench.run_fast(FastEntry(bench.law(peak=40.0)).compressed(4.0), record_dt=0.0025)
+    return bench, ground, result
+
+
+def test_rft_foot_comes_to_rest_under_a_constant_load_and_does_not_creep(rft_bench):
+    bench, ground, result = rft_bench
+    z0 = bench.palm_z
+    bench.advance(lambda t: -40.0, bench.data.time + 0.3)
+    assert abs(bench.palm_z - z0) < 1e-5  # 0.01 mm in 0.3 s
+    assert 0.002 < result.sinkage_m < 0.02
+    assert ground.elastic_now < 2e-4  # the regularisation's own give: below 0.2 mm at rest
+
+
+def test_rft_writes_only_the_gripper_bodies_and_switches_the_floor_off(rft_bench):
+    bench, ground, _ = rft_bench
+    m, d = bench.model, bench.data
+    others = np.setdiff1d(np.arange(m.nbody), ground.bodies)
+    assert np.all(d.xfrc_applied[others] == 0)
+    assert abs(d.xfrc_applied[ground.bodies, 2].sum()) > 30.0  # the sand carries the load
+    floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    assert m.geom_contype[floor] == 0 and m.geom_conaffinity[floor] == 0
