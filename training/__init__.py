@@ -1,0 +1,1 @@
+"""The baseline PPO agent for GripperSinkage-v0: training, evaluation, reference planners."""
