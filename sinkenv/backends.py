@@ -14,6 +14,8 @@ import time
 from dataclasses import dataclass
 from functools import lru_cache
 
+from sinkenv.validation import check_range
+
 #: every backend; ``rigid`` (MuJoCo's rigid floor, the gripper's compliance alone) is a bench-only reference
 FOOTSTEP_BACKENDS = ("bekker", "rft", "dem")
 
@@ -42,7 +44,9 @@ class BekkerFootstep:
     def footstep(self, load: float, slope_deg: float, gravity: float = 9.81,
                  speed: float = 0.0) -> Footstep:
         t0 = time.perf_counter()
+        check_range("slope_deg", slope_deg, 0.0, 45.0, "deg")  # inf or 90: an error, not a failed slope
         if self.model.fails(slope_deg):
+            self.model.check(load, slope_deg, gravity, speed)  # bad load etc.: an error too
             return Footstep(math.nan, True, time.perf_counter() - t0, self.name)
         z = self.model.sinkage(load, slope_deg, gravity, speed)
         return Footstep(z, False, time.perf_counter() - t0, self.name)
@@ -72,15 +76,19 @@ class BenchFootstep:
         return Footstep(result.sinkage_m, False, time.perf_counter() - t0, self.name)
 
 
-@lru_cache(maxsize=None)
 def footstep_model(backend: str = "bekker", soil: str = "toyoura"):
     """The footstep backend ``backend`` for ``soil`` (cached: one instance per pair)."""
     from sinkenv.soils import SOILS
 
-    if backend not in FOOTSTEP_BACKENDS:
+    if not isinstance(backend, str) or backend not in FOOTSTEP_BACKENDS:
         raise ValueError(f"backend must be one of {FOOTSTEP_BACKENDS}, got {backend!r}")
-    if soil not in SOILS:
+    if not isinstance(soil, str) or soil not in SOILS:
         raise ValueError(f"soil must be one of {SOILS}, got {soil!r}")
+    return _footstep_model(backend, soil)
+
+
+@lru_cache(maxsize=None)
+def _footstep_model(backend: str, soil: str):
     if backend == "bekker":
         return BekkerFootstep(soil)
     return BenchFootstep(backend, soil)

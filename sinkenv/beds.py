@@ -47,8 +47,8 @@ from sinkenv.dem.bed import lattice_bed, packing_fraction, settle
 from sinkenv.dem.engine import DEMEngine, slope_gravity
 from sinkenv.dem.materials import load_material
 from sinkenv.io import write_bytes_atomic
-from sinkenv.soils import soil_material
-from sinkenv.validation import check_range
+from sinkenv.soils import SOILS, soil_material
+from sinkenv.validation import check_int, check_range
 
 #: run-out (in particle diameters) of the surface layer beyond which a tilted bed has failed
 FAILURE_RUNOUT = 2.0
@@ -101,7 +101,10 @@ class BedSpec:
     rest_time: float = REST_TIME
 
     def __post_init__(self) -> None:
-        load_material(self.soil)
+        try:
+            load_material(self.soil)
+        except ValueError:
+            raise ValueError(f"soil must be one of {SOILS}, got {self.soil!r}") from None
         check_range("radius", self.radius, 5e-4, 0.02, "m")
         check_range("polydispersity", self.polydispersity, 0.0, 0.5)
         check_range("box[0]", self.box[0], 0.02, 5.0, "m")
@@ -118,7 +121,7 @@ class BedSpec:
         check_range("rest_time", self.rest_time, 0.0, 10.0, "s")
         for name in ("radius", "polydispersity", "depth", "slope_deg", "young_scale", "rest_time"):
             object.__setattr__(self, name, float(getattr(self, name)))  # 0 and 0.0: one key
-        object.__setattr__(self, "seed", int(self.seed))
+        object.__setattr__(self, "seed", check_int("seed", self.seed, 0, 2**32 - 1))
 
     def material(self):
         """The soil's material at this particle size (mu_r recalibrated, see :mod:`sinkenv.soils`)."""

@@ -22,7 +22,7 @@ from sinkenv.constants import SAND_DEPTH, SANDBOX, gravity_value
 from sinkenv.load_law import FastEntry, SlowEntry, bench_peak_load
 from sinkenv.reference import bench_sinkage
 from sinkenv.soils import SOILS
-from sinkenv.validation import check_range
+from sinkenv.validation import check_int, check_range
 
 ENTRIES = ("slow", "fast")
 #: below this gravity (m/s^2) the sand backends refuse: no frictional strength, no settled bed
@@ -77,7 +77,11 @@ class DEMSettings:
     footprints: tuple[float, ...] = (-0.03, 0.0, 0.03)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "footprints", tuple(float(x) for x in self.footprints))
+        try:
+            object.__setattr__(self, "footprints", tuple(float(x) for x in self.footprints))
+        except (TypeError, ValueError):
+            raise ValueError("footprints must be a sequence of offsets in [-0.06, 0.06] m, "
+                             f"got {self.footprints!r}") from None
         if not self.footprints:
             raise ValueError("footprints must hold at least one offset")
         for x in self.footprints:
@@ -86,9 +90,16 @@ class DEMSettings:
         check_range("young_scale", self.young_scale, 0.01, 1.0)
         check_range("time_compression", self.time_compression, 1.0, 100.0)
         check_range("depth", self.depth, 0.02, 0.2, "m")
+        try:
+            _, _ = self.box
+        except (TypeError, ValueError):
+            raise ValueError(f"box must be a pair (length, width) in [0.28, 1] m, got {self.box!r}") from None
         check_range("box[0]", self.box[0], 0.28, 1.0, "m")
         check_range("box[1]", self.box[1], 0.28, 1.0, "m")
-        check_range("substeps", self.substeps, 1, 100)
+        check_int("substeps", self.substeps, 1, 100)
+        check_int("seed", self.seed, 0, 2**32 - 1)
+        if self.fill_friction is not None:
+            check_range("fill_friction", self.fill_friction, 0.0, 5.0)
 
     def bed_spec(self, soil: str, slope_deg: float, gravity: float):
         from sinkenv.beds import BedSpec
@@ -138,6 +149,15 @@ class BenchCase:
                              "sand has no strength without weight")
         if self.peak_load is not None:
             check_range("peak_load", self.peak_load, 5.0, 1000.0, "N")
+        # checked here, not when the run gets to them (after the DEM bed is prepared)
+        if self.rate is not None:
+            check_range("rate", self.rate, 0.01, 1e5, "N/s")
+        if self.timestep is not None:
+            check_range("timestep", self.timestep, 1e-6, 0.05, "s")
+        if self.rft_xi is not None:
+            check_range("rft_xi", self.rft_xi, 1e-4, 1e3)
+        if not isinstance(self.dem, DEMSettings):
+            raise ValueError(f"dem must be a DEMSettings, got {self.dem!r}")
         if self.backend == "rft":
             from sinkenv.terramechanics.bekker import warn_outside_fitted
 

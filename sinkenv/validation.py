@@ -25,3 +25,19 @@ def check_range(name: str, value, lo: float, hi: float, unit: str = "") -> float
         u = f" {unit}" if unit else ""
         raise ValueError(f"{name} must be in [{lo:g}, {hi:g}]{u}, got {value!r}")
     return v
+
+
+def check_int(name: str, value, lo: int, hi: int) -> int:
+    """Return ``value`` as int if it is an integer (not a bool) in ``[lo, hi]``, else raise
+    ValueError naming ``name`` and the range."""
+    import operator
+
+    try:
+        if isinstance(value, bool):
+            raise TypeError
+        v = operator.index(value)
+    except TypeError:
+        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}") from None
+    if not lo <= v <= hi:
+        raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
+    return v
