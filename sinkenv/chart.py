@@ -36,14 +36,19 @@ class ChartSetting:
 
 
 def default_settings() -> list[ChartSetting]:
-    """The chart's points: the fast backends, the rigid floor, the DEM at three time scalings."""
+    """The chart's points: the fast backends, the rigid floor, the DEM at three load-law time
+    scalings (compression 20, 10 = the default, 5; particle size would need the repose
+    calibration redone at each size)."""
     base = DEMSettings()
     return [
         ChartSetting("bekker", "closed form"),
         ChartSetting("rft", "2 mm elements"),
         ChartSetting("rigid", "no soil"),
         *[ChartSetting("dem", f"r 4 mm, E x0.1, time x{k:g}", replace(base, time_compression=k))
-          for k in (20.0, 10.0, 5.0)],
+          for k in (20.0, 10.0)],
+        # the costliest setting on one footprint (the centre) only, to fit a session
+        ChartSetting("dem", "r 4 mm, E x0.1, time x5, 1 footprint",
+                     replace(base, time_compression=5.0, footprints=(0.0,))),
     ]
 
 
@@ -77,9 +82,11 @@ def summarise(setting: ChartSetting, runs: list[dict]) -> dict:
         else:
             errs.append(100.0 * abs(r["sinkage_mm"] - z_ref) / z_ref)
             walls.append(r["wall_s_per_step"])
+    defined = [e for e, r in zip(errs, runs) if not r["failed"]]
     return {"backend": setting.backend, "setting": setting.label,
             "wall_s_per_step": sum(walls) / len(walls) if walls else None,
             "mape_percent": sum(errs) / len(errs), "failed_slopes": failed,
+            "mape_percent_where_defined": sum(defined) / len(defined) if defined else None,
             "errors_percent": dict(zip([f"{r['slope_deg']:g}" for r in runs], errs)),
             "sinkage_mm": {f"{r['slope_deg']:g}": r.get("sinkage_mm") for r in runs}}
 

@@ -14,9 +14,23 @@ def _slopes(text: str) -> list[float]:
     if text.strip().lower() == "all":
         return [float(s) for s in range(0, 40, 5)]
     try:
-        return [float(s) for s in text.split(",") if s.strip()]
+        out = [float(s) for s in text.split(",") if s.strip()]
     except ValueError:
         raise argparse.ArgumentTypeError(f"--slopes must be comma-separated numbers in deg, got {text!r}") from None
+    if not out:
+        raise argparse.ArgumentTypeError("--slopes must hold at least one slope in [0, 45] deg")
+    return out
+
+
+def _words(text: str) -> list[str]:
+    return [w.strip() for w in text.split(",") if w.strip()]
+
+
+def _numbers(text: str) -> list[float]:
+    try:
+        return [float(w) for w in _words(text)]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
 
 
 def _dem_settings(args: argparse.Namespace):
@@ -78,6 +92,19 @@ def _cmd_chart(args: argparse.Namespace) -> int:
     if args.plot:
         plot_cost_error(out["points"], args.plot)
         print(f"wrote {args.plot}")
+    return 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from sinkenv.sweep import grid, summary, sweep
+
+    cases = grid(args.backend, args.slopes, args.entries, args.soils, args.gravities,
+                 args.radii_mm, args.seeds)
+    rows = sweep(cases, args.out, address=args.address, workers=args.workers,
+                 progress=not args.quiet)
+    print(summary(rows))
+    bad = sum(r["status"] == "error" for r in rows)
+    print(f"{len(rows)} cases in {args.out} ({bad} errors)")
     return 0
 
 
@@ -188,6 +215,21 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--plot", type=Path, default=None)
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     b.set_defaults(func=_cmd_bench)
+
+    sw = sub.add_parser("sweep", help="a grid of bench cases as Ray tasks (resumable results CSV)")
+    sw.add_argument("--backend", choices=["dem", "rft", "bekker", "rigid"], default="dem")
+    sw.add_argument("--slopes", type=_slopes, default=[0.0], help="deg, comma-separated, or 'all'")
+    sw.add_argument("--entries", type=_words, default=["slow"], help="slow,fast")
+    sw.add_argument("--soils", type=_words, default=["toyoura"], help="toyoura,regolith")
+    sw.add_argument("--gravities", type=_words, default=["earth"], help="earth,moon,mars or m/s^2")
+    sw.add_argument("--radii-mm", type=_numbers, default=[4.0], help="DEM particle radii, mm")
+    sw.add_argument("--seeds", type=lambda t: [int(x) for x in _words(t)], default=[0])
+    sw.add_argument("--out", type=Path, default=Path("sweep.csv"), help="results CSV (resumed)")
+    sw.add_argument("--address", default=None,
+                    help="an existing Ray cluster (e.g. auto, ray://host:10001); default: a local Ray")
+    sw.add_argument("--workers", type=int, default=None, help="local Ray CPUs (default: all cores)")
+    sw.add_argument("--quiet", action="store_true")
+    sw.set_defaults(func=_cmd_sweep)
 
     ch = sub.add_parser("chart", help="cost against error of every sinkage method (resumable)")
     ch.add_argument("--json", type=Path, default=Path("benchmarks/results/chart.json"),

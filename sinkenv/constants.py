@@ -25,6 +25,9 @@ SLOW_INCREMENT = 5.0
 
 #: Gripper diameter with the fingers relaxed, m.
 GRIPPER_DIAMETER = 0.250
+#: Height of the palm's underside above the finger tips in the resting pose, m (mjcf/gripper.xml;
+#: checked by tests/test_terramechanics.py). A foot sunk deeper has its palm in the sand.
+PALM_HEIGHT = 0.0424
 
 #: Load-law times of the study's simulation, s (simulation_protocol.csv).
 T1_SETTLE_START = 0.0

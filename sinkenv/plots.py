@@ -156,3 +156,40 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
     ax.grid(True, which="both", alpha=0.3)
     ax.set_title(title or "Cost against error of every sinkage method")
     return _save(fig, path)
+
+
+def plot_failure_map(slopes, loads, grids: dict, measured: dict, states, path) -> Path:
+    """Slope-by-load map of each method's state, with the cases actually run as markers
+    (see ``benchmarks/failure_map.py``)."""
+    import numpy as np
+    from matplotlib.colors import ListedColormap
+
+    colours = ["#7fc97f", "#fdc086", "#beaed4", "#e7298a", "#bdbdbd"][: len(states)]
+    cmap = ListedColormap(colours)
+    names = list(grids) + [m for m in measured if m not in grids]
+    fig, axes = plt.subplots(1, len(names), figsize=(4.6 * len(names), 4.6), sharey=True,
+                             constrained_layout=True)
+    for ax, name in zip(axes, names):
+        if name in grids:
+            idx = np.array([[states.index(x) for x in row] for row in grids[name]])
+            ax.pcolormesh(slopes, loads, idx, cmap=cmap, vmin=-0.5, vmax=len(states) - 0.5,
+                          shading="nearest")
+        for p in measured.get(name, []):
+            c = colours[states.index(p["state"])]
+            ax.scatter(p["slope_deg"], p["load_N"], marker="o" if p["state"] == "ok" else "X",
+                       s=70, color=c, edgecolor="k", zorder=3)
+            if "sinkage_mm" in p and name != "dem":
+                ax.annotate(f"{p['sinkage_mm']:.0f} mm", (p["slope_deg"], p["load_N"]),
+                            textcoords="offset points", xytext=(6, -3), fontsize=8)
+        ax.set_title(name + ("" if name in grids else " (measured cases only)")
+                     + (" (+ cases run)" if name in grids and name in measured else ""))
+        ax.set_xlim(slopes[0] - 1, slopes[-1] + 1)
+        ax.set_yscale("log")
+        ax.set_xlabel("slope, deg")
+        ax.axhline(66.0, color="k", lw=0.8, ls=":")
+        ax.axvline(34.0, color="k", lw=0.8, ls="--")
+    axes[0].set_ylabel("vertical load on the foot, N")
+    handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in colours]
+    fig.legend(handles, states, loc="outside right center")
+    fig.suptitle("Where each sinkage method fails (Toyoura, Earth; dotted 66 N, dashed: repose 34 deg)")
+    return _save(fig, path)

@@ -30,7 +30,7 @@ import math
 import warnings
 from dataclasses import dataclass
 
-from sinkenv.constants import GRIPPER_DIAMETER, PRELOAD
+from sinkenv.constants import GRIPPER_DIAMETER, PALM_HEIGHT, PRELOAD
 from sinkenv.errors import SlopeFailure
 from sinkenv.terramechanics.slope_law import SlopeLaw
 from sinkenv.validation import check_range
@@ -132,12 +132,19 @@ class BekkerModel:
         if check:
             self.check(load, slope_deg, gravity, speed)
         z = self.depth(load, slope_deg, gravity) - self.depth(self.preload, slope_deg, gravity)
-        return z * self.slope_law.speed_factor(slope_deg, speed)
+        z *= self.slope_law.speed_factor(slope_deg, speed)
+        if check and z > PALM_HEIGHT:
+            warnings.warn(f"bekker: sinkage {1e3 * z:.0f} mm is deeper than the palm's height above "
+                          f"the finger tips ({1e3 * PALM_HEIGHT:.0f} mm): the palm is in the sand and "
+                          "the disc law no longer describes the foot", OutOfRangeWarning, stacklevel=2)
+        return z
 
     def curve(self, loads, slope_deg: float = 0.0, gravity: float = 9.81,
               speed: float = 0.0) -> list[float]:
         """Sinkage (m) at each load of ``loads`` (checked once, for the largest)."""
         loads = [float(x) for x in loads]
+        if not loads:
+            raise ValueError("loads must hold at least one load in [5, 1000] N")
         self.check(max(loads), slope_deg, gravity, speed)
         return [self.sinkage(x, slope_deg, gravity, speed, check=False) for x in loads]
 

@@ -1,0 +1,65 @@
+"""``sinkenv sweep``: Ray tasks, one atomic CSV row per finished case, resumable."""
+
+from __future__ import annotations
+
+import pytest
+
+ray = pytest.importorskip("ray")
+
+from sinkenv.sweep import grid, read_results, sweep  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield
+    ray.shutdown()
+
+
+def _cases():
+    # 12 cheap cases: 8 sinkages, 2 slope failures (35 deg on Toyoura), 2 refused (g = 0.01)
+    return grid("bekker", [0.0, 20.0, 35.0], ["slow"], ["toyoura", "regolith"],
+                ["earth", "0.01"], [4.0], [0])
+
+
+def test_an_interrupted_sweep_resumes_without_losing_or_repeating_a_case(local_ray, tmp_path):
+    out = tmp_path / "sweep.csv"
+    cases = _cases()
+    first = sweep(cases, out, progress=False, stop_after=5)
+    on_disk = read_results(out)
+    assert 5 <= len(on_disk) < len(cases)
+    assert [r["key"] for r in on_disk] == [r["key"] for r in first]
+    rows = sweep(cases, out, progress=False)
+    keys = [r["key"] for r in rows]
+    assert sorted(keys) == sorted(c.key for c in cases)  # every case, each once
+    assert read_results(out)[: len(on_disk)] == on_disk  # finished rows kept as they were
+    assert len({r["worker"] for r in read_results(out)}) >= 2  # two Ray workers did the work
+
+
+def test_failing_cases_are_recorded_and_do_not_stop_the_sweep(local_ray, tmp_path):
+    rows = {r["key"]: r for r in sweep(_cases(), tmp_path / "s.csv", progress=False)}
+    assert rows["bekker|toyoura|earth|35|slow|4|0"]["status"] == "slope_failure"
+    bad = rows["bekker|toyoura|0.01|0|slow|4|0"]
+    assert bad["status"] == "error" and "gravity must be at least" in bad["message"]
+    ok = rows["bekker|toyoura|earth|0|slow|4|0"]
+    assert ok["status"] == "ok" and float(ok["sinkage_mm"]) == pytest.approx(12.98)
+
+
+def test_the_same_sweep_gives_the_same_numbers(local_ray, tmp_path):
+    a = sweep(_cases(), tmp_path / "a.csv", progress=False)
+    b = sweep(_cases(), tmp_path / "b.csv", progress=False)
+    num = lambda rows: {r["key"]: r["sinkage_mm"] for r in rows}  # noqa: E731
+    assert num(a) == num(b)
+
+
+def test_a_truncated_results_file_is_not_half_trusted(local_ray, tmp_path):
+    out = tmp_path / "t.csv"
+    sweep(_cases()[:4], out, progress=False)
+    text = out.read_text()
+    last = text.rstrip("\n").rsplit("\n", 1)[1]
+    torn = text[: len(text) - len(last) // 2 - 1]  # half a last row, as a foreign crash might leave
+    out.write_text(torn)
+    assert len(read_results(out)) == 3  # the torn row is not trusted
+    rows = sweep(_cases()[:4], out, progress=False)
+    assert sorted(r["key"] for r in rows) == sorted(c.key for c in _cases()[:4])
+    assert all(r["status"] in ("ok", "slope_failure", "error") for r in rows)
