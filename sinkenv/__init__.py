@@ -22,10 +22,13 @@ def _register_envs() -> None:
     """Register the Gymnasium environments (Gymnasium 1.x has no entry-point plugins)."""
     import gymnasium
 
-    if "GripperSinkage-v0" not in gymnasium.registry:
-        # no max_episode_steps: the env truncates itself at its ``max_steps`` argument
-        gymnasium.register(id="GripperSinkage-v0",
-                           entry_point="sinkenv.envs.gripper_sinkage:GripperSinkageEnv")
+    for env_id in ("GripperSinkage-v0", "sinkenv:GripperSinkage-v0"):
+        # the second id only lets tools that check the registry before calling gym.make
+        # (rl-zoo3's train) accept the "sinkenv:" form; gym.make itself strips the module.
+        # No max_episode_steps: the env truncates itself at its ``max_steps`` argument.
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id,
+                               entry_point="sinkenv.envs.gripper_sinkage:GripperSinkageEnv")
 
 
 _register_envs()

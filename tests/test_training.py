@@ -142,7 +142,7 @@ def test_zoo_hyperparameters_match_config():
 @pytest.mark.slow
 def test_rl_zoo3_trains_a_few_hundred_steps(tmp_path):
     pytest.importorskip("rl_zoo3")
-    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "GripperSinkage-v0",
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "sinkenv:GripperSinkage-v0",
            "--gym-packages", "sinkenv", "--conf-file", str(ROOT / "training" / "hyperparams" / "ppo.yml"),
            "-n", "512", "-f", str(tmp_path), "--seed", "0", "--eval-freq", "-1", "--device", "cpu",
            "--hyperparams", "n_envs:2", "n_steps:128", "batch_size:64", "n_epochs:1"]

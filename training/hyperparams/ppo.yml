@@ -1,12 +1,12 @@
 # rl-zoo3 hyperparameters of the baseline PPO agent: training/train_ppo.py's TrainConfig
 # defaults, run from the repository root (so that `training` is importable):
-#   python -m rl_zoo3.train --algo ppo --env GripperSinkage-v0 --gym-packages sinkenv \
+#   python -m rl_zoo3.train --algo ppo --env sinkenv:GripperSinkage-v0 --gym-packages sinkenv \
 #       --conf-file training/hyperparams/ppo.yml
 # Differences from train_ppo.py: the zoo's linear schedule decays to 0 (train_ppo: to 10 %),
 # the zoo has no per-dimension initial log std (train_ppo starts the foothold action at
 # log std 0, the others at -2), no 15-minute wall-clock stop, and its own EvalCallback seeds.
-# The key is the env id as written after --env (rl-zoo3 2.9.2 refuses the "sinkenv:" prefix
-# in its registry check; the prefixed key is here for versions that accept it).
+# The key is the env id as written after --env; both forms work (sinkenv registers the
+# "sinkenv:" id too, so rl-zoo3's registry check accepts it).
 sinkenv:GripperSinkage-v0: &gripper_sinkage
   n_envs: 8
   n_timesteps: !!float 6.5e6
