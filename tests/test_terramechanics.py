@@ -101,6 +101,21 @@ def test_bekker_warns_outside_its_fitted_range(bekker):
         bekker.sinkage(66.0, 20.0, gravity=9.81)  # inside: silent
 
 
+def test_bekker_warns_when_the_palm_would_be_in_the_sand(bekker):
+    with pytest.warns(OutOfRangeWarning, match="palm"):
+        bekker.sinkage(66.0, 31.0)
+
+
+def test_palm_height_constant_matches_the_gripper_model():
+    from sinkenv.bench_sim import GripperBench
+    from sinkenv.constants import PALM_HEIGHT
+
+    bench = GripperBench(0.0, clearance=0.0)
+    m, d = bench.model, bench.data
+    palm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "palm_collision")
+    assert d.geom_xpos[palm][2] - m.geom_size[palm][1] == pytest.approx(PALM_HEIGHT, abs=5e-4)
+
+
 # ---------------------------------------------------------------- RFT stresses
 def test_generic_coefficients_are_normalised_to_one_for_a_plate_pushed_down():
     assert alpha(0.0, math.pi / 2, False)[1] == pytest.approx(1.0)
