@@ -55,8 +55,9 @@ def test_the_cli_reports_a_failed_slope_as_a_failure_not_a_sinkage(tmp_path, cap
 # ---------------------------------------------------------------- loads far beyond 66 N
 def test_bekker_warns_beyond_twice_the_fitted_load_and_refuses_absurd_loads():
     model = BekkerModel.calibrated()
-    with pytest.warns(OutOfRangeWarning, match="load"):
+    with pytest.warns(OutOfRangeWarning) as seen:
         model.sinkage(200.0)
+    assert any("load 200 N" in str(w.message) for w in seen)
     with pytest.raises(ValueError, match="load"):
         model.sinkage(5000.0)
 

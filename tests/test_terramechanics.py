@@ -54,7 +54,9 @@ def test_sinkage_grows_with_load_and_with_slope(bekker):
     loads = np.linspace(5, 66, 13)
     curve = bekker.curve(loads, 10.0)
     assert np.all(np.diff(curve) > 0)
-    by_slope = [bekker.sinkage(66.0, s) for s in range(0, 34, 3)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OutOfRangeWarning)  # the steepest pass the palm's height
+        by_slope = [bekker.sinkage(66.0, s) for s in range(0, 34, 3)]
     assert np.all(np.diff(by_slope) > 0)
 
 
@@ -92,10 +94,10 @@ def test_bekker_refuses_impossible_input_naming_the_parameter(bekker, kw, name):
 
 
 def test_bekker_warns_outside_its_fitted_range(bekker):
-    with pytest.warns(OutOfRangeWarning, match="load"):
-        bekker.sinkage(300.0, 0.0)
-    with pytest.warns(OutOfRangeWarning, match="gravity"):
-        bekker.sinkage(30.0, 0.0, gravity=0.5)
+    for kw, what in (({"load": 300.0}, "load 300 N"), ({"load": 30.0, "gravity": 0.5}, "gravity 0.5")):
+        with pytest.warns(OutOfRangeWarning) as seen:
+            bekker.sinkage(**kw)
+        assert any(what in str(w.message) for w in seen), what
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         bekker.sinkage(66.0, 20.0, gravity=9.81)  # inside: silent
