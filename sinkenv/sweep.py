@@ -10,7 +10,11 @@ row too (``status`` ``slope_failure`` or ``error`` with its message), and does n
 sweep.
 
 Columns: the case (``key`` and its fields), ``status``, ``sinkage_mm``, ``wall_s``,
-``max_geom_depth_ratio``, ``message``, ``worker`` (host:pid), ``finished_at``.
+``max_geom_depth_ratio``, ``packing_bulk``, ``curve`` (the load-sinkage curve as JSON),
+``message``, ``worker`` (host:pid), ``finished_at``.
+
+The sweep is what calibrates the fast backends: ``python -m sinkenv.terramechanics.calibrate
+--sweep sweep.csv`` takes the DEM's 0-degree slow Toyoura case from it (:func:`bench_case`).
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from __future__ import annotations
 import csv
 import io
 import itertools
+import json
 import math
 import os
 import socket
@@ -28,8 +33,8 @@ from pathlib import Path
 from sinkenv.io import write_bytes_atomic
 
 COLUMNS = ["key", "backend", "slope_deg", "entry", "soil", "gravity", "radius_mm", "seed",
-           "status", "sinkage_mm", "wall_s", "max_geom_depth_ratio", "message", "worker",
-           "finished_at"]
+           "status", "sinkage_mm", "wall_s", "max_geom_depth_ratio", "packing_bulk", "curve",
+           "message", "worker", "finished_at"]
 
 
 @dataclass(frozen=True)
@@ -66,6 +71,11 @@ def grid(backend: str, slopes, entries, soils, gravities, radii_mm, seeds) -> li
                                                         radii_mm, seeds)]
 
 
+def _num(value) -> str:
+    """A number as its exact repr, anything else (absent) as an empty cell."""
+    return repr(float(value)) if isinstance(value, (int, float)) else ""
+
+
 def run_case(case: SweepCase) -> dict:
     """Run one case; never raises: the outcome is a row."""
     from dataclasses import replace
@@ -80,7 +90,7 @@ def run_case(case: SweepCase) -> dict:
     except Exception:  # noqa: BLE001  (numba missing or already fixed: not the case's fault)
         pass
     row = {**asdict(case), "key": case.key, "status": "ok", "sinkage_mm": "", "wall_s": "",
-           "max_geom_depth_ratio": "", "message": "",
+           "max_geom_depth_ratio": "", "packing_bulk": "", "curve": "", "message": "",
            "worker": f"{socket.gethostname()}:{os.getpid()}"}
     t0 = time.perf_counter()
     try:
@@ -89,7 +99,10 @@ def run_case(case: SweepCase) -> dict:
                        backend=case.backend, soil=case.soil, dem=dem)
         r = bc.run()
         row["sinkage_mm"] = repr(1e3 * r.sinkage_m)
-        row["max_geom_depth_ratio"] = repr(r.extras.get("max_geom_depth_ratio", ""))
+        row["max_geom_depth_ratio"] = _num(r.extras.get("max_geom_depth_ratio"))
+        row["packing_bulk"] = _num(r.extras.get("packing_bulk"))
+        row["curve"] = json.dumps({"load_N": r.curve.load_N,
+                                   "sinkage_mm": [1e3 * z for z in r.curve.sinkage_m]})
     except SlopeFailure as exc:
         row["status"], row["message"] = "slope_failure", str(exc)
     except Exception as exc:  # noqa: BLE001  (recorded; the sweep goes on)
@@ -165,6 +178,7 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
                     except Exception as exc:  # noqa: BLE001  (a worker died: record it)
                         row = {**asdict(case), "key": case.key, "status": "error",
                                "sinkage_mm": "", "wall_s": "", "max_geom_depth_ratio": "",
+                               "packing_bulk": "", "curve": "",
                                "message": f"worker: {type(exc).__name__}: {exc}", "worker": "",
                                "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S")}
                     rows.append(row)
@@ -179,6 +193,18 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
         if started_here:
             ray.shutdown()
     return rows
+
+
+def bench_case(row: dict) -> dict:
+    """A sweep row as the case dict of ``sinkenv bench --json`` (for the calibrations)."""
+    curve = json.loads(row["curve"]) if row.get("curve") else {"load_N": [], "sinkage_mm": []}
+    from sinkenv.constants import gravity_value
+
+    return {"backend": row["backend"], "slope_deg": float(row["slope_deg"]),
+            "entry": row["entry"], "soil": row["soil"], "gravity": gravity_value(row["gravity"]),
+            "sinkage_mm": float(row["sinkage_mm"]) if row["sinkage_mm"] else None,
+            "particle_radius_mm": float(row["radius_mm"]), "curve": curve,
+            "packing_bulk": float(row["packing_bulk"]) if row.get("packing_bulk") else None}
 
 
 def summary(rows: list[dict]) -> str:

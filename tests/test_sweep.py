@@ -63,3 +63,14 @@ def test_a_truncated_results_file_is_not_half_trusted(local_ray, tmp_path):
     rows = sweep(_cases()[:4], out, progress=False)
     assert sorted(r["key"] for r in rows) == sorted(c.key for c in _cases()[:4])
     assert all(r["status"] in ("ok", "slope_failure", "error") for r in rows)
+
+
+def test_a_sweep_row_carries_its_curve_for_the_calibrations(local_ray, tmp_path):
+    from sinkenv.sweep import bench_case
+
+    rows = sweep(grid("bekker", [0.0], ["slow"], ["toyoura"], ["earth"], [4.0], [0]),
+                 tmp_path / "c.csv", progress=False)
+    case = bench_case(read_results(tmp_path / "c.csv")[0])
+    assert case["slope_deg"] == 0.0 and case["entry"] == "slow" and case["gravity"] == 9.81
+    assert case["curve"]["load_N"][0] == 5.0 and case["curve"]["load_N"][-1] == 66.0
+    assert case["curve"]["sinkage_mm"][-1] == pytest.approx(float(rows[0]["sinkage_mm"]))

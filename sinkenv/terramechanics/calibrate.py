@@ -121,12 +121,19 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dem-json", default="benchmarks/results/bench_campaign.json",
                     help="a bench result JSON holding the DEM 0-degree slow Toyoura case")
+    ap.add_argument("--sweep", default=None,
+                    help="a `sinkenv sweep` results CSV holding that case (instead of --dem-json)")
     ap.add_argument("--only", choices=("bekker", "rft"), default=None)
     args = ap.parse_args(argv)
     if args.only in (None, "bekker"):
-        data = json.loads(Path(args.dem_json).read_text())
-        cases = data["cases"]
-        cases = cases.values() if isinstance(cases, dict) else cases
+        if args.sweep:
+            from sinkenv.sweep import bench_case, read_results
+
+            cases = [bench_case(r) for r in read_results(Path(args.sweep)) if r["status"] == "ok"]
+            args.dem_json = args.sweep
+        else:
+            cases = json.loads(Path(args.dem_json).read_text())["cases"]
+            cases = cases.values() if isinstance(cases, dict) else cases
         case = next(c for c in cases if c.get("slope_deg") == 0.0 and c.get("entry") == "slow"
                     and c.get("soil") == "toyoura" and c.get("backend") == "dem"
                     and abs(c.get("gravity", 0) - 9.81) < 1e-9)
