@@ -25,17 +25,11 @@ from pathlib import Path
 from sinkenv.beds import CODE_VERSION
 from sinkenv.bench import BenchCase, DEMSettings, bench_calibration_path, calibrated_fill_friction
 from sinkenv.fitting import NotBracketed, regula_falsi
-from sinkenv.io import write_json_atomic
+from sinkenv.io import git_commit, write_json_atomic
 from sinkenv.reference import bench_sinkage
 from sinkenv.soils import calibration_key
 
 
-def _commit() -> str | None:
-    try:
-        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                              cwd=Path(__file__).parent, check=True).stdout.strip()
-    except Exception:
-        return None
 
 
 def calibrate_fill_friction(soil: str = "toyoura", settings: DEMSettings | None = None,
@@ -94,7 +88,7 @@ def calibrate_fill_friction(soil: str = "toyoura", settings: DEMSettings | None 
         "fitted_to": "bench slow-entry sinkage at 66 N, 0 deg (12.98 mm) only",
         "saturated": saturated,
         "evaluations": prog["evaluations"], "command": " ".join(["sinkenv", *sys.argv[1:]]),
-        "commit": _commit(),
+        "commit": git_commit(),
     }
     table["entries"][key] = entry_out
     write_json_atomic(path, table)

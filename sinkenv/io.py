@@ -8,6 +8,17 @@ import tempfile
 from pathlib import Path
 
 
+def git_commit() -> str | None:
+    """The checkout's commit (provenance of a fitted number), or None outside a git checkout."""
+    import subprocess
+
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                              cwd=Path(__file__).parent, check=True).stdout.strip()
+    except Exception:  # noqa: BLE001  (no git, not a checkout: no provenance, not an error)
+        return None
+
+
 def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to a temporary file beside ``path``, fsync, then rename over ``path``."""
     path = Path(path)

@@ -139,3 +139,13 @@ def _descends(model: mujoco.MjModel, body: int, root: int) -> bool:
             return True
         body = int(model.body_parentid[body])
     return False
+
+
+def body_com_velocities(data: mujoco.MjData, bodies: np.ndarray, roots: np.ndarray):
+    """(COM positions, linear velocities at the COM, angular velocities) of ``bodies``, world
+    frame. ``cvel`` is (angular, linear) at the subtree centre of mass of each body's root
+    (``roots``): ``v_com = v + omega x (xipos - subtree_com[root])``."""
+    com = data.xipos[bodies]
+    cv = data.cvel[bodies]
+    w, v = cv[:, :3], cv[:, 3:]
+    return com, v + np.cross(w, com - data.subtree_com[roots]), w

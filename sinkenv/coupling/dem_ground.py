@@ -42,7 +42,8 @@ from sinkenv.beds import Bed, BedSpec, prepare_bed
 from sinkenv.bench_sim import SimulationError, SlopeFailure
 from sinkenv.coupling.geom_contacts import GeomContacts
 from sinkenv.dem.errors import DEMBlowUpError
-from sinkenv.model import GripperIndex, ModelError, ground_quat, max_stable_timestep
+from sinkenv.model import (GripperIndex, ModelError, body_com_velocities, ground_quat,
+                           max_stable_timestep)
 from sinkenv.validation import check_range
 
 #: radius (m) around the box centre within which the surface height sets the bed's placement
@@ -160,15 +161,8 @@ class DEMGround:
 
     # ------------------------------------------------------------------ stepping
     def body_velocities(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(COM positions, linear velocities at the COM, angular velocities), world frame.
-
-        ``cvel`` is (angular, linear) at the subtree centre of mass of each body's root:
-        v_com = v + omega x (xipos - subtree_com[root])."""
-        com = data.xipos[self.bodies]
-        cv = data.cvel[self.bodies]
-        w, v = cv[:, :3], cv[:, 3:]
-        v_com = v + np.cross(w, com - data.subtree_com[self.roots])
-        return com, v_com, w
+        """(COM positions, linear velocities at the COM, angular velocities), world frame."""
+        return body_com_velocities(data, self.bodies, self.roots)
 
     def before_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Exchange forces with the bed and advance it (see the module docstring)."""

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from sinkenv.constants import BENCH_PEAK_LOAD, GRIPPER_DIAMETER, PRELOAD
-from sinkenv.io import write_json_atomic
+from sinkenv.io import git_commit, write_json_atomic
 from sinkenv.reference import bench_sinkage
 
 FAST_BACKENDS_FILE = "fast_backends.json"
@@ -46,12 +46,6 @@ def load_fast_backends() -> dict:
     return json.loads(path.read_text())
 
 
-def _commit() -> str | None:
-    try:
-        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                              cwd=Path(__file__).parent, check=True).stdout.strip()
-    except Exception:
-        return None
 
 
 def fit_bekker(dem_case: dict, soils_materials: dict | None = None) -> dict:
@@ -109,7 +103,7 @@ def update(section: str, entry: dict, path: Path | None = None) -> Path:
     """Write one backend's section into the fast-backend table (atomically)."""
     path = path or fast_backends_path()
     table = json.loads(path.read_text()) if path.is_file() else {}
-    entry = dict(entry, commit=_commit(), date=time.strftime("%Y-%m-%d"))
+    entry = dict(entry, commit=git_commit(), date=time.strftime("%Y-%m-%d"))
     table[section] = entry
     load_fast_backends.cache_clear()
     return write_json_atomic(path, table)

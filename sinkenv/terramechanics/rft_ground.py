@@ -32,7 +32,7 @@ import numba as nb
 import numpy as np
 
 from sinkenv.bench_sim import SimulationError, SlopeFailure
-from sinkenv.model import GripperIndex
+from sinkenv.model import GripperIndex, body_com_velocities
 from sinkenv.terramechanics.rft import PER_CM3, element_force
 from sinkenv.terramechanics.slope_law import SlopeLaw
 from sinkenv.validation import check_range
@@ -218,14 +218,8 @@ class RFTGround:
         self._active = np.zeros(nbod, dtype=np.bool_)
         data.xfrc_applied[self.bodies] = 0.0
 
-    def body_velocities(self, data: mujoco.MjData):
-        com = data.xipos[self.bodies]
-        cv = data.cvel[self.bodies]
-        w, v = cv[:, :3], cv[:, 3:]
-        return com, v + np.cross(w, com - data.subtree_com[self.roots])
-
     def before_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        com, vel = self.body_velocities(data)
+        com, vel, _ = body_com_velocities(data, self.bodies, self.roots)
         u_trial = self.u + vel * self.dt
         norm = np.linalg.norm(u_trial, axis=1)
         self._active[:] = norm > 0.0
