@@ -16,7 +16,6 @@ resumes where it stopped.
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 import time
 from dataclasses import asdict, replace

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
 import time
 from functools import lru_cache
 from importlib import resources
