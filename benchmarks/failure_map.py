@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from sinkenv.io import write_json_atomic
-from sinkenv.terramechanics.bekker import BekkerModel, OutOfRangeWarning, warn_outside_fitted
+from sinkenv.terramechanics.bekker import BekkerModel, OutOfRangeWarning
 from sinkenv.terramechanics.slope_law import SlopeLaw
 
 HERE = Path(__file__).resolve().parent

@@ -10,7 +10,6 @@ coordinate) from its position at the 5 N preload, positive downward (bench proto
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from typing import Protocol

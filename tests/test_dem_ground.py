@@ -1,6 +1,5 @@
 """The DEM plugin for MuJoCo: frames, momentum exchanged through xfrc_applied, slope failure."""
 
-import math
 
 import mujoco
 import numpy as np
