@@ -16,6 +16,7 @@ Every finished case is written atomically to the results file; a rerun resumes.
 from __future__ import annotations
 
 import json
+import math
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -91,18 +92,47 @@ def summarise(setting: ChartSetting, runs: list[dict]) -> dict:
             "sinkage_mm": {f"{r['slope_deg']:g}": r.get("sinkage_mm") for r in runs}}
 
 
+def time_footstep(setting: ChartSetting, repeats: int = 1) -> float:
+    """Best wall time (s) of one 0-degree slow-entry footstep (one footprint, cached bed)."""
+    one = replace(setting.dem, footprints=(0.0,))
+    case = BenchCase(slope_deg=0.0, entry="slow", backend=setting.backend, dem=one)
+    case.run()  # warm: compile, load the bed
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        case.run()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
 def run_chart(path: Path, settings: list[ChartSetting] | None = None,
-              progress: bool = True) -> dict:
-    """Run (or resume) every point; return ``{"points": [...], "runs": {...}}``."""
+              progress: bool = True, retime: bool = False) -> dict:
+    """Run (or resume) every point; return ``{"points": [...], "runs": {...}}``.
+
+    ``retime``: measure each setting's cost again as one 0-degree footstep on a quiet machine
+    (:func:`time_footstep`, recorded under ``"timings"``); the chart then uses that, not the
+    mean wall time of the error runs (which a busy machine inflates)."""
     settings = settings or default_settings()
     slopes = sorted(bench_sinkage())
-    done = json.loads(path.read_text())["runs"] if path.is_file() else {}
+    old = json.loads(path.read_text()) if path.is_file() else {}
+    done = old.get("runs", {})
+    timings = old.get("timings", {})
     todo = [(s, a) for s in settings for a in slopes if _key(s, a) not in done]
     for s, a in tqdm(todo, desc="chart", unit="case", disable=not progress):
         done[_key(s, a)] = run_point(s, a)
-        write_json_atomic(path, {"points": [], "runs": done})
+        write_json_atomic(path, {"points": [], "runs": done, "timings": timings})
+    if retime:
+        for s in tqdm(settings, desc="timing", unit="setting", disable=not progress):
+            reps = 3 if s.backend in ("bekker", "rigid", "rft") else 1
+            timings[f"{s.backend}|{s.label}"] = time_footstep(s, reps)
+            write_json_atomic(path, {"points": [], "runs": done, "timings": timings})
     points = [summarise(s, [done[_key(s, a)] for a in slopes]) for s in settings]
-    out = {"points": points, "runs": done,
+    for p in points:
+        t = timings.get(f"{p['backend']}|{p['setting']}")
+        if t is not None:
+            p["wall_s_per_step_runs"] = p["wall_s_per_step"]
+            p["wall_s_per_step"] = t
+    out = {"points": points, "runs": done, "timings": timings,
            "settings": {s.label: asdict(s.dem) for s in settings if s.backend == "dem"}}
     write_json_atomic(path, out)
     return out

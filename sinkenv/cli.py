@@ -82,7 +82,7 @@ def _cmd_chart(args: argparse.Namespace) -> int:
     from sinkenv.chart import run_chart
     from sinkenv.plots import plot_cost_error
 
-    out = run_chart(args.json, progress=not args.quiet)
+    out = run_chart(args.json, progress=not args.quiet, retime=args.retime)
     print(f"{'backend':>7} {'setting':<28} {'s/step':>9} {'MAPE %':>7}  failed")
     for p in out["points"]:
         w = "-" if p["wall_s_per_step"] is None else f"{p['wall_s_per_step']:.3g}"
@@ -235,6 +235,8 @@ def build_parser() -> argparse.ArgumentParser:
     ch.add_argument("--json", type=Path, default=Path("benchmarks/results/chart.json"),
                     help="results file; finished cases in it are not rerun")
     ch.add_argument("--plot", type=Path, default=None)
+    ch.add_argument("--retime", action="store_true",
+                    help="re-measure each setting's cost as one 0-degree footstep (run it on a quiet machine)")
     ch.add_argument("--quiet", action="store_true")
     ch.set_defaults(func=_cmd_chart)
 
