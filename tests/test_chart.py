@@ -1,0 +1,31 @@
+"""``sinkenv chart``: one point per setting, error over the bench's points, resumable."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+import sinkenv.chart as chart
+from sinkenv.chart import ChartSetting, run_chart
+
+
+def test_a_chart_point_scores_every_reference_slope_and_counts_a_failure_as_a_miss(tmp_path):
+    out = run_chart(tmp_path / "c.json", [ChartSetting("bekker", "closed form")], progress=False)
+    (p,) = out["points"]
+    assert set(p["errors_percent"]) == {"0", "15", "25", "35"}
+    assert p["failed_slopes"] == [35.0] and p["errors_percent"]["35"] == 100.0
+    assert p["errors_percent"]["0"] == pytest.approx(0.0, abs=1e-6)  # the fitted point
+    assert p["mape_percent"] == pytest.approx(sum(p["errors_percent"].values()) / 4)
+    assert p["mape_percent_where_defined"] < p["mape_percent"]
+    assert 0 < p["wall_s_per_step"] < 1.0
+    data = json.loads((tmp_path / "c.json").read_text())
+    assert {"backend", "setting", "wall_s_per_step", "mape_percent"} <= set(data["points"][0])
+
+
+def test_a_rerun_resumes_without_running_a_finished_case(tmp_path, monkeypatch):
+    path = tmp_path / "c.json"
+    first = run_chart(path, [ChartSetting("bekker", "closed form")], progress=False)
+    monkeypatch.setattr(chart, "run_point", lambda *a: pytest.fail("a finished case was rerun"))
+    again = run_chart(path, [ChartSetting("bekker", "closed form")], progress=False)
+    assert again["points"][0]["mape_percent"] == first["points"][0]["mape_percent"]
