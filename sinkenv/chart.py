@@ -45,10 +45,10 @@ def default_settings() -> list[ChartSetting]:
         ChartSetting("bekker", "closed form"),
         ChartSetting("rft", "2 mm elements"),
         ChartSetting("rigid", "no soil"),
-        *[ChartSetting("dem", f"r 4 mm, E x0.1, time x{k:g}", replace(base, time_compression=k))
+        *[ChartSetting("dem", f"time x{k:g}, 3 footprints", replace(base, time_compression=k))
           for k in (20.0, 10.0)],
         # the costliest setting on one footprint (the centre) only, to fit a session
-        ChartSetting("dem", "r 4 mm, E x0.1, time x5, 1 footprint",
+        ChartSetting("dem", "time x5, 1 footprint",
                      replace(base, time_compression=5.0, footprints=(0.0,))),
     ]
 

@@ -133,30 +133,40 @@ def plot_convergence(cases: dict, path: str | Path, tolerance: float = 0.03) -> 
 
 
 def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
-    """Wall time per footstep (log x) against mean error over the bench's points."""
+    """Wall time per footstep (log x) against mean error over the bench's points: filled, a
+    failed slope counted as a 100 % miss; hollow, over the slopes where the method gives a
+    number."""
     colours = {"bekker": "tab:green", "rft": "tab:orange", "dem": "tab:blue", "rigid": "tab:gray"}
-    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    fig, ax = plt.subplots(figsize=(8.5, 5.0), constrained_layout=True)
+    placed: list[tuple[float, float]] = []
     for p in points:
-        if p["wall_s_per_step"] is None:
+        x = p["wall_s_per_step"]
+        if x is None:
             continue
-        ax.scatter(p["wall_s_per_step"], p["mape_percent"], s=60,
-                   color=colours.get(p["backend"], "k"), zorder=3)
+        y, c = p["mape_percent"], colours.get(p["backend"], "k")
+        ax.scatter(x, y, s=60, color=c, zorder=3)
+        y2 = p.get("mape_percent_where_defined")
+        if y2 is not None and p["failed_slopes"]:
+            ax.scatter(x, y2, s=60, facecolor="none", edgecolor=c, zorder=3)
+            ax.plot([x, x], [y2, y], color=c, lw=0.8, ls=":")
         note = f"{p['backend']}: {p['setting']}"
-        if p["failed_slopes"]:
-            note += f"\n(fails at {', '.join(f'{s:g}' for s in p['failed_slopes'])} deg)"
-        ax.annotate(note, (p["wall_s_per_step"], p["mape_percent"]), textcoords="offset points",
-                    xytext=(6, 4), fontsize=8)
+        # stack labels of nearby points instead of printing them over each other
+        dy = 4 + 11 * sum(1 for (px, py) in placed if abs(px / x - 1) < 0.5 and abs(py - y) < 6)
+        placed.append((x, y))
+        ax.annotate(note, (x, y), textcoords="offset points", xytext=(7, dy), fontsize=8)
     ax.set_xscale("log")
-    ax.set_xlabel("wall time of one footstep (5 N to 66 N), s")
+    lo, hi = ax.get_xlim()
+    ax.set_xlim(lo, hi * 60)
+    ax.set_xlabel("wall time of one footstep (5 N to 66 N, slow entry), s")
     ax.set_ylabel("mean |error| over the bench's 0/15/25/35 deg points, %")
     ax.axhline(13.5, color="k", lw=0.8, ls="--")
-    ax.text(ax.get_xlim()[0] * 1.5 if ax.get_xlim()[0] > 0 else 1e-6, 14.5,
-            "study's commercial MBD+DEM (flat ground only): 13.5 %, 9 h per run", fontsize=8)
+    ax.text(lo * 1.3, 14.5, "the study's commercial MBD+DEM: 13.5 %, flat ground only, 9 h per run",
+            fontsize=8)
     ax.set_ylim(bottom=0)
     ax.grid(True, which="both", alpha=0.3)
-    ax.set_title(title or "Cost against error of every sinkage method")
+    ax.set_title(title or "Cost against error of every sinkage method (filled: a failed slope "
+                 "counts 100 %; hollow: where defined)", fontsize=10)
     return _save(fig, path)
-
 
 def plot_failure_map(slopes, loads, grids: dict, measured: dict, states, path) -> Path:
     """Slope-by-load map of each method's state, with the cases actually run as markers
