@@ -39,29 +39,25 @@ LOADS = np.geomspace(5.0, 2000.0, 60)
 
 def classify(backend: str, slope: float, load: float) -> str:
     """The state a user meets for one (slope, load) on Earth, Toyoura."""
+    from sinkenv.bench import BenchCase
+
+    model = BekkerModel.calibrated()
+    fails = model.fails(slope) if backend == "bekker" else SlopeLaw(34.0).fails(slope)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", OutOfRangeWarning)
             if backend == "bekker":
-                model = BekkerModel.calibrated()
                 model.check(load, slope, 9.81)
-                if model.fails(slope):
-                    return "slope failure"
-                model.sinkage(load, slope, 9.81)
             else:  # rft: the bench case's checks, then the slope law at attach
-                from sinkenv.bench import BenchCase
-
                 BenchCase(slope_deg=slope, backend="rft", peak_load=load)
-                if SlopeLaw(34.0).fails(slope):
-                    return "slope failure"
+            if fails:
+                return "slope failure"
+            if backend == "bekker":
+                model.sinkage(load, slope, 9.81)
     except OutOfRangeWarning as w:
         if "palm" in str(w):
             return "palm in the sand"
-        if backend == "bekker" and BekkerModel.calibrated().fails(slope):
-            return "slope failure"
-        if backend == "rft" and SlopeLaw(34.0).fails(slope):
-            return "slope failure"
-        return "extrapolated"
+        return "slope failure" if fails else "extrapolated"
     except ValueError:
         return "refused"
     return "ok"
