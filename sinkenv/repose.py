@@ -91,16 +91,19 @@ def heap_profile(pos: np.ndarray, radius: np.ndarray, cx: float, cy: float,
     """Surface of a conical heap and its flank angle.
 
     The surface height in each azimuthal sector and radial bin (width one mean diameter) is
-    the highest sphere top there; the sector profiles are averaged bin by bin, and a straight
-    line is fitted to the mean profile where it lies between 20 % and 80 % of the heap height
-    ``H`` (the 90th percentile of sphere tops within 4 radii of the axis). The angle is
-    ``atan(-slope)``; ``angle_std_deg`` is the spread of the same fit over single sectors.
+    the highest sphere top there; the sector profiles are averaged bin by bin. The flank is
+    the part of the mean profile outside its crest (its highest bin) that lies between 20 %
+    and 80 % of the crest height ``H``; a straight line is fitted to it and the angle is
+    ``atan(-slope)``. ``angle_std_deg`` is the spread of the same fit over single sectors.
+
+    Only bins outside the crest count: a cohesionless heap from a lifting cylinder can keep a
+    flat top (a frustum), and the innermost bin, a disc of one diameter, holds so few spheres
+    that its highest top can lie well below the plateau; fitted together with the flank it
+    flattened a 36-degree heap to 21 degrees (regolith, seed 0).
     """
     rho = np.hypot(pos[:, 0] - cx, pos[:, 1] - cy)
     top = pos[:, 2] + radius
     rm = float(radius.mean())
-    core = rho < 4 * rm
-    h = float(np.quantile(top[core], 0.9)) if core.any() else float(top.max())
     width = 2.0 * rm
     nb = int(rho.max() / width) + 1
     phi = np.arctan2(pos[:, 1] - cy, pos[:, 0] - cx)
@@ -111,11 +114,15 @@ def heap_profile(pos: np.ndarray, radius: np.ndarray, cx: float, cy: float,
     centres = (np.arange(nb) + 0.5) * width
 
     def fit(z):
-        ok = np.isfinite(z) & (z > 0.2 * h) & (z < 0.8 * h)
+        if not np.isfinite(z).any():
+            return None
+        crest = int(np.nanargmax(z))
+        h = float(z[crest])
+        ok = np.isfinite(z) & (np.arange(z.size) > crest) & (z > 0.2 * h) & (z < 0.8 * h)
         if ok.sum() < 3:
             return None
         slope, icpt = np.polyfit(centres[ok], z[ok], 1)
-        return math.degrees(math.atan(max(-slope, 0.0))), slope, icpt, ok
+        return math.degrees(math.atan(max(-slope, 0.0))), slope, icpt, ok, h
 
     counts = np.isfinite(surf).sum(axis=0)
     mean = np.where(counts > 0, np.nansum(surf, axis=0) / np.maximum(counts, 1), np.nan)
@@ -124,7 +131,7 @@ def heap_profile(pos: np.ndarray, radius: np.ndarray, cx: float, cy: float,
         raise RuntimeError("no heap flank found: the heap is too flat or too small to measure")
     per_sector = [f[0] for f in (fit(z) for z in surf) if f is not None]
     return {"angle_deg": main[0], "angle_std_deg": float(np.std(per_sector)) if per_sector else float("nan"),
-            "height": h, "rho": centres, "surface": mean, "fit": (main[1], main[2]), "fitted": main[3]}
+            "height": main[4], "rho": centres, "surface": mean, "fit": (main[1], main[2]), "fitted": main[3]}
 
 
 def lifting_cylinder(soil: str | Material = "toyoura", radius: float = 0.004,

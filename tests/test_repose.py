@@ -28,13 +28,28 @@ def test_heap_profile_recovers_the_angle_of_a_synthetic_cone():
     assert prof["height"] == pytest.approx(h, rel=0.1)
 
 
-@pytest.mark.parametrize("soil", [
-    "toyoura",
-    pytest.param("regolith", marks=pytest.mark.xfail(
-        reason="known open problem (issue 3 note): regolith heaps scatter by several degrees between "
-               "neighbouring mu_r values and seeds, so the fitted mu_r does not yet reproduce 39 +- 2 deg "
-               "in a fresh evaluation", strict=False)),
-])
+def test_heap_profile_fits_the_flank_of_a_flat_topped_heap_with_a_sparse_centre():
+    """A frustum (plateau, then a 36-degree flank) whose innermost bin holds one low sphere:
+    the fit starts outside the crest, so the centre cannot flatten the flank."""
+    rng = np.random.default_rng(1)
+    r, angle, plateau, h = 0.004, 36.0, 0.035, 0.06
+    t = math.tan(math.radians(angle))
+    base = plateau + h / t
+    pts = []
+    for _ in range(20000):
+        rho, phi = base * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
+        if rho < 2 * r:
+            continue  # the centre bin is left to the one sphere below
+        z_top = h if rho < plateau else h - (rho - plateau) * t
+        pts.append((0.2 + rho * math.cos(phi), 0.2 + rho * math.sin(phi), max(z_top - r, r)))
+    pts.append((0.2 + 0.001, 0.2, 0.7 * h))  # a lone sphere in the centre bin, 30 % below the top
+    pos = np.array(pts)
+    prof = heap_profile(pos, np.full(len(pos), r), 0.2, 0.2)
+    assert prof["angle_deg"] == pytest.approx(angle, abs=1.5)
+    assert prof["height"] == pytest.approx(h, rel=0.05)
+
+
+@pytest.mark.parametrize("soil", ["toyoura", "regolith"])
 def test_repose_angle_within_2_degrees_at_the_bench_particle_size(soil):
     res = repose_angle(soil, BENCH_RADIUS, seeds=(0, 1, 2), progress=False)  # mean of 3 heaps
     assert res["n_particles"] > 1500
