@@ -30,12 +30,12 @@ from sinkenv.io import write_json_atomic
 HERE = Path(__file__).resolve().parent
 #: setting -> values tried (the baseline's own value is run once, as "baseline")
 GRID = {
+    "radius": [0.005, 0.0033],
+    "young_scale": [0.05, 0.3],
+    "box": [(0.36, 0.30)],
+    "depth": [0.07],
     "seed": [1, 2],
     "time_compression": [5.0, 20.0],
-    "young_scale": [0.05, 0.3],
-    "depth": [0.07],
-    "box": [(0.36, 0.30)],
-    "radius": [0.005, 0.0033],
 }
 
 

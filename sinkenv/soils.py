@@ -4,10 +4,13 @@ recalibrated for coarse particles against the angle of repose (and nothing else)
 The study's particles are 1 mm; a bed of the bench sandbox at that size has over a million
 particles, out of reach of two cores. Coarser spheres keep the study's density, stiffness,
 restitution and sliding friction, but their heap angle with the published rolling friction
-is too low (the rolling law's torque scales with the particle radius while the heap's
-geometry does not), so the rolling friction mu_r is recalibrated, per soil and particle
-radius, until the lifting-cylinder angle of repose matches the published one
-(``sinkenv repose --calibrate``). The fitted values and how they were obtained live in
+is too low (Toyoura: 20.6 deg at mu_r = 0.15 with 4 mm spheres), so the rolling friction
+mu_r is recalibrated, per soil and particle radius, until the lifting-cylinder angle of
+repose matches the published one (``sinkenv repose --calibrate``). The cause is not the
+radius itself: the heap test is the same in particle units, and the 4 mm Toyoura value
+gives 35.4 / 33.7 / 35.2 deg at 3.3 / 4 / 5 mm (within the heaps' scatter), so those radii
+share it; it is more likely the rolling model (EPSD here, the study's EDEM rolling friction
+unnamed) and the heap's size in grains. The values and how they were obtained live in
 ``models/repose_calibration.json`` (installed as ``sinkenv.models``).
 """
 

@@ -5,25 +5,19 @@ import mujoco
 import numpy as np
 import pytest
 
-from sinkenv.beds import Bed, BedSpec
+from sinkenv.beds import Bed
 from sinkenv.bench_sim import GripperBench, SlopeFailure
 from sinkenv.coupling.dem_ground import DEMGround, ground_rotation
 from sinkenv.dem.engine import slope_gravity
+
+from lattice_beds import layer_bed
 
 BOX = (0.30, 0.30)
 R = 0.005
 
 
 def _layer_bed(slope_deg: float = 0.0, failed: bool = False) -> Bed:
-    """One resting layer of spheres on a lattice (no settling needed), a cheap bed for tests."""
-    spec = BedSpec(radius=R, polydispersity=0.0, box=BOX, depth=4 * R, slope_deg=slope_deg)
-    xs = np.arange(R, BOX[0] - R + 1e-9, 2 * R)
-    ys = np.arange(R, BOX[1] - R + 1e-9, 2 * R)
-    x, y = np.meshgrid(xs, ys, indexing="ij")
-    pos = np.column_stack([x.ravel(), y.ravel(), np.full(x.size, R)])
-    n = len(pos)
-    info = {"slope_failed": failed, "runout_diameters": 5.0 if failed else 0.0}
-    return Bed(spec, pos, np.zeros((n, 3)), np.zeros((n, 3)), np.full(n, R), info)
+    return layer_bed(R, BOX, slope_deg, failed)
 
 
 @pytest.mark.parametrize("slope", [0.0, 20.0, 35.0])

@@ -13,10 +13,8 @@ from __future__ import annotations
 import json
 import warnings
 
-import numpy as np
 import pytest
 
-from sinkenv.beds import Bed, BedSpec
 from sinkenv.bench import BenchCase
 from sinkenv.bench_sim import GripperBench, SimulationError
 from sinkenv.cli import main
@@ -24,16 +22,7 @@ from sinkenv.errors import SlopeFailure
 from sinkenv.model import ModelError
 from sinkenv.terramechanics.bekker import BekkerModel, OutOfRangeWarning
 
-
-def _layer_bed(radius: float = 0.005, box=(0.30, 0.30)) -> Bed:
-    """One resting layer of spheres on the sandbox floor (no settling needed)."""
-    spec = BedSpec(radius=radius, polydispersity=0.0, box=box, depth=4 * radius)
-    xs = np.arange(radius, box[0] - radius + 1e-9, 2 * radius)
-    x, y = np.meshgrid(xs, np.arange(radius, box[1] - radius + 1e-9, 2 * radius), indexing="ij")
-    pos = np.column_stack([x.ravel(), y.ravel(), np.full(x.size, radius)])
-    n = len(pos)
-    return Bed(spec, pos, np.zeros((n, 3)), np.zeros((n, 3)), np.full(n, radius),
-               {"slope_failed": False})
+from lattice_beds import layer_bed
 
 
 # ---------------------------------------------------------------- slopes beyond the sand's hold
@@ -76,7 +65,7 @@ def test_dem_past_its_edges_is_refused_not_returned(drop_mm, what):
 
     from sinkenv.coupling.dem_ground import DEMGround
 
-    bench = GripperBench(0.0, ground=DEMGround(_layer_bed()))
+    bench = GripperBench(0.0, ground=DEMGround(layer_bed()))
     m, d = bench.model, bench.data
     d.qpos[bench.index.slide_qpos] -= 1e-3 * drop_mm
     mujoco.mj_forward(m, d)
@@ -119,4 +108,4 @@ def test_dem_substeps_beyond_the_joint_springs_limit_are_refused():
     from sinkenv.coupling.dem_ground import DEMGround
 
     with pytest.raises(ModelError, match="substeps"):
-        GripperBench(0.0, ground=DEMGround(_layer_bed(), substeps=50))
+        GripperBench(0.0, ground=DEMGround(layer_bed(), substeps=50))

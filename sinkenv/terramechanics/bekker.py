@@ -73,6 +73,15 @@ def vesic_n_gamma(phi_deg: float) -> float:
     return 2.0 * (nq + 1.0) * t
 
 
+def regolith_bearing_ratio() -> float:
+    """``N_gamma(phi_regolith) / N_gamma(phi_toyoura)`` at the published angles of repose: how
+    much stiffer the fast backends make regolith than Toyoura (no regolith bench point)."""
+    from sinkenv.dem.materials import load_material
+
+    toy, reg = load_material("toyoura"), load_material("regolith")
+    return vesic_n_gamma(reg.angle_of_repose_deg) / vesic_n_gamma(toy.angle_of_repose_deg)
+
+
 def plate_sinkage(load: float, n: float, k_c: float, k_phi: float,
                   diameter: float = GRIPPER_DIAMETER, preload: float = PRELOAD) -> float:
     """Sinkage (m) from the preload of a disc of ``diameter`` under Bekker's law

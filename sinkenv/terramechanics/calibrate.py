@@ -52,7 +52,7 @@ def fit_bekker(dem_case: dict, soils_materials: dict | None = None) -> dict:
     from scipy.optimize import least_squares
 
     from sinkenv.dem.materials import load_material
-    from sinkenv.terramechanics.bekker import vesic_n_gamma
+    from sinkenv.terramechanics.bekker import regolith_bearing_ratio
 
     if dem_case["slope_deg"] != 0.0 or dem_case["entry"] != "slow" or dem_case["soil"] != "toyoura":
         raise ValueError("the Bekker shape is fitted to the DEM's 0-degree slow Toyoura case only")
@@ -79,7 +79,7 @@ def fit_bekker(dem_case: dict, soils_materials: dict | None = None) -> dict:
     c = b * ((BENCH_PEAK_LOAD / (area * rho * g * b)) ** (1 / n)
              - (PRELOAD / (area * rho * g * b)) ** (1 / n))
     k_phi = (c / target) ** n
-    ratio = vesic_n_gamma(reg.angle_of_repose_deg) / vesic_n_gamma(toy.angle_of_repose_deg)
+    ratio = regolith_bearing_ratio()
     return {
         "form": "Reece: p = rho g b k_phi' (z/b)^n, slope law 1 - (tan(beta)/tan(phi))^2",
         "fitted": {"n": "shape of the DEM 0-deg slow-entry curve (least squares)",

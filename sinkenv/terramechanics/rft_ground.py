@@ -31,7 +31,7 @@ import mujoco
 import numba as nb
 import numpy as np
 
-from sinkenv.bench_sim import SimulationError, SlopeFailure
+from sinkenv.errors import SimulationError, SlopeFailure
 from sinkenv.model import GripperIndex, body_com_velocities
 from sinkenv.terramechanics.rft import PER_CM3, element_force
 from sinkenv.terramechanics.slope_law import SlopeLaw
@@ -281,7 +281,7 @@ def calibrate_rft(bracket: tuple[float, float] = (0.3, 0.8), tol_mm: float = 0.0
     from sinkenv.dem.materials import load_material
     from sinkenv.fitting import regula_falsi
     from sinkenv.reference import bench_sinkage
-    from sinkenv.terramechanics.bekker import vesic_n_gamma
+    from sinkenv.terramechanics.bekker import regolith_bearing_ratio
 
     target = 1e3 * bench_sinkage()[0.0]
     evals: list[tuple[float, float]] = []
@@ -293,8 +293,7 @@ def calibrate_rft(bracket: tuple[float, float] = (0.3, 0.8), tol_mm: float = 0.0
 
     xi, res = regula_falsi(residual, bracket[0], bracket[1], tol_mm, max_evals, evals, what="xi")
     toy, reg = load_material("toyoura"), load_material("regolith")
-    factor = (vesic_n_gamma(reg.angle_of_repose_deg) / vesic_n_gamma(toy.angle_of_repose_deg)
-              * reg.density / toy.density)
+    factor = regolith_bearing_ratio() * reg.density / toy.density
     return {"xi": float(xi), "sinkage_mm": float(target - res), "target_mm": target,
             "evaluations": [{"xi": x, "sinkage_mm": target - r} for x, r in evals],
             "fitted": {"xi": "0-deg bench point, slow entry, 12.98 mm at 66 N"},
