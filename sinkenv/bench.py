@@ -270,9 +270,12 @@ def _mean_result(results: list[BenchResult], offsets) -> BenchResult:
 
 
 def reference_row(result: BenchResult) -> tuple[float | None, float | None]:
-    """(measured sinkage in mm, difference in %) where the bench measured this slope."""
+    """(measured sinkage in mm, difference in %) where the bench measured this case: the
+    published sinkages are slow-entry, Toyoura, Earth gravity (a fast entry has no reference;
+    the study only reports it within about 10 % of the slow one)."""
     ref = bench_sinkage().get(float(result.slope_deg))
-    if ref is None or abs(result.gravity - 9.81) > 1e-9:
+    if (ref is None or abs(result.gravity - 9.81) > 1e-9 or result.entry != "slow"
+            or result.soil != "toyoura"):
         return None, None
     return 1e3 * ref, 100.0 * (result.sinkage_m - ref) / ref
 
