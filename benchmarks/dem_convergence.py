@@ -88,7 +88,12 @@ def main(argv=None) -> int:
         print(f"{key:>26} {d['sinkage_mm']:10.2f} {ch:+8.1f} {d['wall_s']:7.1f} {d['n_particles']:9d}")
     if args.plot:
         from sinkenv.plots import plot_convergence
-        plot_convergence(done["cases"], args.plot)
+        from sinkenv.reference import bench_sinkage
+
+        ref = bench_sinkage().get(args.slope) if args.entry == "slow" else None
+        plot_convergence(done["cases"], args.plot, reference_mm=None if ref is None else 1e3 * ref,
+                         title=f"DEM convergence at {args.slope:g} deg, {args.entry} entry: "
+                               "each setting varied alone")
         print(f"wrote {args.plot}")
     return 0
 

@@ -1,14 +1,15 @@
 """DEM engine throughput on settled Toyoura beds of 10k, 30k and 100k particles.
 
     python benchmarks/dem_scaling.py [--json PATH] [--sizes 10000,30000,100000]
-                                     [--threads 1,2] [--seconds 3] [--cache DIR]
+                                     [--threads 1,2] [--seconds 3] [--repeats 3] [--cache DIR]
 
 Each bed: 4 mm spheres, lattice fill then settling under gravity (sinkenv.dem.settled_bed;
 the 30k bed is the 446 x 332 mm sandbox of the study, other sizes scale the box
 laterally by sqrt(N / 30000) so the depth stays ~0.1 m). Settled beds are cached as
 .npz under --cache (default: <repo>/cache/dem_beds, git-ignored). Since the cache holds
 positions only (no contact histories), each bed is briefly re-settled before timing.
-Reports particle-steps/s (N x steps / wall time, dt = 0.2 Rayleigh time) for each numba
+Reports particle-steps/s (N x steps / wall time, dt = 0.2 Rayleigh time; the best of
+``--repeats`` timings of ``--seconds`` each, thread counts alternating) for each numba
 thread count, neighbour-list rebuilds during the timing, and bytes of engine arrays per
 particle. Head-to-head against LIGGGHTS 3.8 (same bed, same law, same dt):
 benchmarks/dem_vs_liggghts.py (LIGGGHTS 2 ranks ~1.0e7 particle-steps/s on an idle
@@ -17,7 +18,6 @@ machine with hertz/history/epsd; target sinkenv >= 1.5x that on 2 threads).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import time
 from pathlib import Path
@@ -26,6 +26,7 @@ import sinkenv  # noqa: F401  (first: it picks numba's threading layer before nu
 import numba
 
 from sinkenv.dem import DEMEngine, load_material, packing_fraction, settle, settled_bed
+from sinkenv.io import write_json_atomic
 
 BOX_30K = (0.446, 0.332)
 RADIUS = 0.004
@@ -55,6 +56,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--sizes", default="10000,30000,100000")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--seconds", type=float, default=3.0, help="timing per measurement")
+    ap.add_argument("--repeats", type=int, default=3, help="timings per thread count (best kept)")
     ap.add_argument("--cache", type=Path,
                     default=Path(__file__).resolve().parent.parent / "cache" / "dem_beds")
     args = ap.parse_args(argv)
@@ -77,8 +79,13 @@ def main(argv=None) -> dict:
                "pairs_per_particle": eng.n_pairs / n,
                "contacts_per_particle": eng.n_contacts / n,
                "bytes_per_particle": eng.state_nbytes() / n, "runs": []}
-        for t in threads:
-            bed["runs"].append(measure(eng, t, args.seconds))
+        best: dict[int, dict] = {}
+        for _ in range(args.repeats):  # alternate the thread counts; keep each one's best
+            for t in threads:
+                r = measure(eng, t, args.seconds)
+                if t not in best or r["particle_steps_per_s"] > best[t]["particle_steps_per_s"]:
+                    best[t] = r
+        bed["runs"] = [best[t] for t in threads]
         results["beds"].append(bed)
         runs = ", ".join(f"{r['threads']} thr: {r['particle_steps_per_s']:.3g} p-steps/s "
                          f"({r['rebuilds']} rebuilds)" for r in bed["runs"])
@@ -87,8 +94,7 @@ def main(argv=None) -> dict:
               f"contacts/N {bed['contacts_per_particle']:.2f}", flush=True)
     results["numba_threading_layer"] = numba.threading_layer()
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(results, indent=2))
+        write_json_atomic(args.json, results)
     return results
 
 

@@ -53,7 +53,10 @@ def calibrated_fill_friction(soil: str, radius: float) -> float | None:
 
 @dataclass(frozen=True)
 class DEMSettings:
-    """Resolution of the DEM backend (SI units); defaults from the convergence study.
+    """Resolution of the DEM backend (SI units). The domain defaults to the bench's sandbox;
+    radius, modulus scaling and time compression are a cost compromise measured by
+    ``benchmarks/dem_convergence.py`` (at 0 deg: 5 / 3.3 mm change the sinkage by -13 / +4 %,
+    E x0.3 by -12 %, time x5 / x20 by +11 / +2 %; bed seeds by <= 2.2 %), not converged to 3 %.
 
     ``radius``: particle radius; ``young_scale``: Young's modulus factor (softer grains allow
     a longer step, dt ~ E^-1/2); ``time_compression``: the load law run this many times faster

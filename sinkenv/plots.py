@@ -109,26 +109,64 @@ def plot_gravity_comparison(cases: list[dict], path: str | Path, title: str = ""
     return _save(fig, path)
 
 
-def plot_convergence(cases: dict, path: str | Path, tolerance: float = 0.03) -> Path:
-    """Convergence study: sinkage against wall time per case, the baseline's +-3 % band."""
-    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+def _convergence_label(key: str) -> tuple[str, str]:
+    """(family, readable label) of a convergence case key such as ``radius=0.0033``."""
+    if key == "baseline":
+        return "baseline", "baseline (4 mm, E x0.1, time x10, sandbox)"
+    name, _, value = key.partition("=")
+    if name == "radius":
+        return name, f"radius {1e3 * float(value):g} mm"
+    if name == "young_scale":
+        return name, f"E x{float(value):g}"
+    if name == "time_compression":
+        return name, f"time x{float(value):g}"
+    if name == "depth":
+        return name, f"depth {1e3 * float(value):g} mm"
+    if name == "box":
+        a, b = (float(x) for x in value.strip("()").split(","))
+        return name, f"box {1e3 * a:g} x {1e3 * b:g} mm"
+    return name, f"{name} {value}"
+
+
+def plot_convergence(cases: dict, path: str | Path, tolerance: float = 0.03,
+                     reference_mm: float | None = None, title: str | None = None) -> Path:
+    """Convergence study: sinkage against wall time per case (bed cached), coloured by the
+    setting varied, with the baseline's +-``tolerance`` band and the bench's value."""
+    colours = {"baseline": "k", "seed": "0.5", "radius": "tab:green", "young_scale": "tab:red",
+               "time_compression": "tab:blue", "box": "tab:purple", "depth": "tab:brown"}
+    fig, ax = plt.subplots(figsize=(8.5, 5.0), constrained_layout=True)
     base = cases.get("baseline", {})
     if "sinkage_mm" in base:
         b = base["sinkage_mm"]
-        ax.axhspan(b * (1 - tolerance), b * (1 + tolerance), color="0.85",
+        ax.axhspan(b * (1 - tolerance), b * (1 + tolerance), color="0.88",
                    label=f"baseline +-{100 * tolerance:g} %")
+    if reference_mm is not None:
+        ax.axhline(reference_mm, color="k", ls="--", lw=1, label=f"bench {reference_mm:g} mm")
+    placed: list[tuple[float, float]] = []
+    seen: set[str] = set()
+    refused = []
     for key, c in cases.items():
+        fam, label = _convergence_label(key)
         if "sinkage_mm" not in c:
+            refused.append(label)
             continue
-        ax.plot(c["wall_s"], c["sinkage_mm"], "o", ms=7)
-        ax.annotate(key, (c["wall_s"], c["sinkage_mm"]), fontsize=7, xytext=(4, 3),
-                    textcoords="offset points")
+        x, y = c["wall_s"], c["sinkage_mm"]
+        ax.plot(x, y, "o", ms=8, color=colours.get(fam, "tab:olive"),
+                label=None if fam in seen else fam.replace("_", " "))
+        seen.add(fam)
+        dy = 4 + 10 * sum(1 for (px, py) in placed if abs(px / x - 1) < 0.35 and abs(py - y) < 0.25)
+        placed.append((x, y))
+        ax.annotate(label, (x, y), fontsize=8, xytext=(6, dy), textcoords="offset points")
     ax.set_xscale("log")
-    ax.set_xlabel("wall time of the run (bed cached) [s]")
+    ax.margins(x=0.15)
+    ax.set_xlabel("wall time of the run, 3 footprints, bed cached [s] (2 cores)")
     ax.set_ylabel("sinkage at 66 N [mm]")
-    ax.set_title("DEM convergence: each setting varied alone around the baseline")
+    t = title or "DEM convergence: each setting varied alone around the baseline"
+    if refused:
+        t += "\nno result: " + ", ".join(refused)
+    ax.set_title(t, fontsize=10)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=8, loc="best")
     return _save(fig, path)
 
 
