@@ -31,11 +31,11 @@ HERE = Path(__file__).resolve().parent
 #: setting -> values tried (the baseline's own value is run once, as "baseline")
 GRID = {
     "radius": [0.005, 0.0033],
-    "young_scale": [0.05, 0.3],
+    "young_scale": [0.05, 0.3, 1.0],
     "box": [(0.36, 0.30)],
     "depth": [0.07],
     "seed": [1, 2],
-    "time_compression": [5.0, 20.0],
+    "time_compression": [5.0, 20.0, 2.5],
 }
 
 

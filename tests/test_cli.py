@@ -13,7 +13,9 @@ def test_bench_prints_table_and_writes_json(tmp_path, capsys):
     out = tmp_path / "bench.json"
     assert main(["bench", "--backend", "rigid", "--slopes", "0,15", "--json", str(out), "--quiet"]) == 0
     text = capsys.readouterr().out
-    assert "sinkage mm" in text and "12.98" in text  # the reference column at 0 deg
+    assert "sinkage mm" in text and "12.98" not in text  # the bench measured the slow entry only
+    assert main(["bench", "--backend", "rigid", "--slopes", "0", "--entry", "slow", "--quiet"]) == 0
+    assert "12.98" in capsys.readouterr().out  # the reference column at 0 deg, slow entry
     cases = json.loads(out.read_text())["cases"]
     assert [c["slope_deg"] for c in cases] == [0.0, 15.0]
     for c in cases:

@@ -33,7 +33,15 @@ def test_an_interrupted_sweep_resumes_without_losing_or_repeating_a_case(local_r
     keys = [r["key"] for r in rows]
     assert sorted(keys) == sorted(c.key for c in cases)  # every case, each once
     assert read_results(out)[: len(on_disk)] == on_disk  # finished rows kept as they were
-    assert len({r["worker"] for r in read_results(out)}) >= 2  # two Ray workers did the work
+
+
+def test_cases_are_shared_between_the_ray_workers(local_ray, tmp_path):
+    # cases of about a second each (the rigid bench): Ray hands the queued ones to a second
+    # worker (microsecond cases, such as bekker's, may all run on the first before it is leased)
+    cases = grid("rigid", [0.0, 10.0, 20.0, 30.0], ["fast"], ["toyoura"], ["earth"], [4.0], [0])
+    rows = sweep(cases, tmp_path / "r.csv", progress=False)
+    assert all(r["status"] == "ok" for r in rows)
+    assert len({r["worker"] for r in rows}) >= 2
 
 
 def test_failing_cases_are_recorded_and_do_not_stop_the_sweep(local_ray, tmp_path):
