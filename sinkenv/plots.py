@@ -145,7 +145,9 @@ def plot_convergence(cases: dict, path: str | Path, tolerance: float = 0.03,
     placed: list[tuple[float, float]] = []
     seen: set[str] = set()
     refused = []
-    for key, c in cases.items():
+    ys = [c["sinkage_mm"] for c in cases.values() if "sinkage_mm" in c]
+    near = 0.05 * (max(ys) - min(ys)) if len(ys) > 1 else 0.25  # labels this close get stacked
+    for key, c in sorted(cases.items(), key=lambda kv: kv[1].get("sinkage_mm", 0.0)):
         fam, label = _convergence_label(key)
         if "sinkage_mm" not in c:
             refused.append(label)
@@ -154,9 +156,10 @@ def plot_convergence(cases: dict, path: str | Path, tolerance: float = 0.03,
         ax.plot(x, y, "o", ms=8, color=colours.get(fam, "tab:olive"),
                 label=None if fam in seen else fam.replace("_", " "))
         seen.add(fam)
-        dy = 4 + 10 * sum(1 for (px, py) in placed if abs(px / x - 1) < 0.35 and abs(py - y) < 0.25)
+        dy = 4 + 12 * sum(1 for (px, py) in placed if abs(px / x - 1) < 0.3 and abs(py - y) < near)
         placed.append((x, y))
-        ax.annotate(label, (x, y), fontsize=8, xytext=(6, dy), textcoords="offset points")
+        ax.annotate(label, (x, y), fontsize=8, xytext=(8, dy), textcoords="offset points",
+                    arrowprops=dict(arrowstyle="-", lw=0.5, color="0.5") if dy > 4 else None)
     ax.set_xscale("log")
     ax.margins(x=0.15)
     ax.set_xlabel("wall time of the run, 3 footprints, bed cached [s] (2 cores)")
