@@ -29,3 +29,17 @@ def test_a_rerun_resumes_without_running_a_finished_case(tmp_path, monkeypatch):
     monkeypatch.setattr(chart, "run_point", lambda *a: pytest.fail("a finished case was rerun"))
     again = run_chart(path, [ChartSetting("bekker", "closed form")], progress=False)
     assert again["points"][0]["mape_percent"] == first["points"][0]["mape_percent"]
+
+
+def test_the_convergence_plot_draws_every_setting_and_names_the_refused_ones(tmp_path):
+    from sinkenv.plots import _convergence_label, plot_convergence
+
+    cases = {"baseline": {"sinkage_mm": 11.6, "wall_s": 140.0},
+             "radius=0.0033": {"sinkage_mm": 12.1, "wall_s": 257.0},
+             "box=(0.36, 0.3)": {"sinkage_mm": 10.5, "wall_s": 99.0},
+             "young_scale=0.05": {"error": "DEMBlowUpError: overlap"}}
+    out = plot_convergence(cases, tmp_path / "c.png", reference_mm=12.98)
+    assert out.is_file() and out.stat().st_size > 10_000
+    assert _convergence_label("radius=0.0033") == ("radius", "radius 3.3 mm")
+    assert _convergence_label("box=(0.36, 0.3)") == ("box", "box 360 x 300 mm")
+    assert _convergence_label("young_scale=0.05") == ("young_scale", "E x0.05")
