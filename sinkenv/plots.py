@@ -109,6 +109,16 @@ def plot_gravity_comparison(cases: list[dict], path: str | Path, title: str = ""
     return _save(fig, path)
 
 
+def _label_offset(placed: list[tuple[float, float]], x: float, y: float, x_rel: float,
+                  y_abs: float, step: float) -> float:
+    """Vertical offset (points) of the label of (x, y), log-x axes: stacked ``step`` higher
+    for every label already placed within ``x_rel`` (relative) and ``y_abs`` of it, so nearby
+    labels do not print over each other; records (x, y) in ``placed``."""
+    n = sum(1 for (px, py) in placed if abs(px / x - 1) < x_rel and abs(py - y) < y_abs)
+    placed.append((x, y))
+    return 4 + step * n
+
+
 def _convergence_label(key: str) -> tuple[str, str]:
     """(family, readable label) of a convergence case key such as ``radius=0.0033``."""
     if key == "baseline":
@@ -156,8 +166,7 @@ def plot_convergence(cases: dict, path: str | Path, tolerance: float = 0.03,
         ax.plot(x, y, "o", ms=8, color=colours.get(fam, "tab:olive"),
                 label=None if fam in seen else fam.replace("_", " "))
         seen.add(fam)
-        dy = 4 + 12 * sum(1 for (px, py) in placed if abs(px / x - 1) < 0.3 and abs(py - y) < near)
-        placed.append((x, y))
+        dy = _label_offset(placed, x, y, 0.3, near, 12)
         ax.annotate(label, (x, y), fontsize=8, xytext=(8, dy), textcoords="offset points",
                     arrowprops=dict(arrowstyle="-", lw=0.5, color="0.5") if dy > 4 else None)
     ax.set_xscale("log")
@@ -191,9 +200,7 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
             ax.scatter(x, y2, s=60, facecolor="none", edgecolor=c, zorder=3)
             ax.plot([x, x], [y2, y], color=c, lw=0.8, ls=":")
         note = f"{p['backend']}: {p['setting']}"
-        # stack labels of nearby points instead of printing them over each other
-        dy = 4 + 11 * sum(1 for (px, py) in placed if abs(px / x - 1) < 0.5 and abs(py - y) < 6)
-        placed.append((x, y))
+        dy = _label_offset(placed, x, y, 0.5, 6.0, 11)
         ax.annotate(note, (x, y), textcoords="offset points", xytext=(7, dy), fontsize=8)
     ax.set_xscale("log")
     lo, hi = ax.get_xlim()
@@ -208,6 +215,7 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
     ax.set_title(title or "Cost against error of every sinkage method (filled: a failed slope "
                  "counts 100 %; hollow: where defined)", fontsize=10)
     return _save(fig, path)
+
 
 def plot_failure_map(slopes, loads, grids: dict, measured: dict, states, path) -> Path:
     """Slope-by-load map of each method's state, with the cases actually run as markers
