@@ -182,6 +182,44 @@ def plot_convergence(cases: dict, path: str | Path, tolerance: float = 0.03,
     return _save(fig, path)
 
 
+def plot_slope_ratios(rows: list[tuple[str, float, str]], path: str | Path,
+                      bench_ratio: float | None = None, theory_ratio: float | None = None,
+                      title: str = "") -> Path:
+    """The 25-degree to flat ratio of each variant ``(label, ratio, kind)``: bars in two
+    panels, ``kind`` "sinkage" (with the bench's sinkage ratio) and "pressure" (a punch's
+    resistance, with a continuum theory's bearing-capacity ratio); 1 = no change."""
+    kinds = [k for k in ("sinkage", "pressure") if any(r[2] == k for r in rows)]
+    counts = [sum(r[2] == k for r in rows) for k in kinds]
+    fig, axes = plt.subplots(len(kinds), 1, figsize=(8.5, 0.36 * len(rows) + 1.2 * len(kinds) + 0.6),
+                             gridspec_kw={"height_ratios": counts}, constrained_layout=True,
+                             squeeze=False)
+    top = max([r[1] for r in rows] + [bench_ratio or 0.0, 1.0]) * 1.12
+    xlabels = {"sinkage": "sinkage at 66 N, 25 deg / flat (above 1: softer on the slope)",
+               "pressure": "punch pressure, 25 deg / flat (below 1: weaker on the slope)"}
+    for ax, kind in zip(axes[:, 0], kinds):
+        sub = [r for r in rows if r[2] == kind]
+        ys = list(range(len(sub)))
+        ax.barh(ys, [r[1] for r in sub], color="tab:blue" if kind == "sinkage" else "tab:orange",
+                alpha=0.75)
+        for y, (_, r, _) in zip(ys, sub):
+            ax.annotate(f"{r:.2f}", (r, y), xytext=(4, -3), textcoords="offset points", fontsize=8)
+        ax.set_yticks(ys, [r[0] for r in sub], fontsize=8)
+        ax.invert_yaxis()
+        ax.axvline(1.0, color="0.4", lw=1, label="no change with slope")
+        ref = bench_ratio if kind == "sinkage" else theory_ratio
+        if ref is not None:
+            name = "bench" if kind == "sinkage" else "continuum bearing capacity, (1 - tan 25)^2"
+            ax.axvline(ref, color="k" if kind == "sinkage" else "tab:red",
+                       ls="--" if kind == "sinkage" else ":", lw=1.2, label=f"{name}: {ref:.2f}")
+        ax.set_xlim(0, top)
+        ax.set_xlabel(xlabels[kind], fontsize=9)
+        ax.grid(alpha=0.3, axis="x")
+        ax.legend(fontsize=8, loc="lower right")
+    if title:
+        axes[0, 0].set_title(title, fontsize=10)
+    return _save(fig, path)
+
+
 def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
     """Wall time per footstep (log x) against mean error over the bench's points: filled, a
     failed slope counted as a 100 % miss; hollow, over the slopes where the method gives a

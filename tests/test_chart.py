@@ -43,3 +43,20 @@ def test_the_convergence_plot_draws_every_setting_and_names_the_refused_ones(tmp
     assert _convergence_label("radius=0.0033") == ("radius", "radius 3.3 mm")
     assert _convergence_label("box=(0.36, 0.3)") == ("box", "box 360 x 300 mm")
     assert _convergence_label("young_scale=0.05") == ("young_scale", "E x0.05")
+
+
+def test_the_slope_ratio_chart_reaches_the_bench_ratio(tmp_path, monkeypatch):
+    from sinkenv import plots
+
+    limits = []
+    real_save = plots._save
+
+    def save(fig, path):
+        limits.append(fig.axes[0].get_xlim())
+        return real_save(fig, path)
+
+    monkeypatch.setattr(plots, "_save", save)
+    rows = [("defaults", 0.89, "sinkage"), ("flat punch, 6 grains", 0.82, "pressure")]
+    out = plots.plot_slope_ratios(rows, tmp_path / "r.png", bench_ratio=1.71, theory_ratio=0.29)
+    assert out.is_file() and out.stat().st_size > 10_000
+    assert limits[0][1] >= 1.71  # the bench's ratio is on the chart, not cut off

@@ -1,0 +1,281 @@
+"""Why the DEM bed does not weaken on slopes: diagnostics behind the bench's slope miss.
+
+The bench's sinkage grows from 12.98 mm on flat ground to 22.26 mm at 25 degrees (ratio
+1.71); the DEM bed's stays about flat (ratio 0.9) at every grain size and ramp speed tried
+(``benchmarks/dem_convergence.py --slope 25``). These studies test two more suspects, each
+on its own, and record the 25-to-0-degree ratio:
+
+``--study rolling``: the contact law's rolling friction mu_r. The campaign's flat fill (the
+cached bed of the default :class:`~sinkenv.bench.DEMSettings`) is taken as it is, the
+contact law is given another mu_r, the bed is tilted and rested exactly as
+:func:`sinkenv.beds.build_bed` does, and the slow-entry bench runs on the central footprint.
+The packing is the campaign's, so only the law changes (``mu_r = default`` reproduces the
+campaign's central-footprint sinkages to the last digit: a check of the procedure).
+
+``--study rest``: the tilted bed's rest before loading (default 0.5 s), the same way.
+
+``--study packing``: the bed's packing. The bed is prepared (fill, tilt, rest) with another
+fill friction (the calibrated 1.5 makes the loosest bed; 0.65, the sand's own friction,
+a denser one), central footprint.
+
+``--study punch``: the footing's width in grains. The gripper presses on 12 mm thick
+fingers, 1.5 grain diameters at 4 mm radius; a bearing failure, the mechanism by which a
+slope loses strength (Vesic's slope factor (1 - tan beta)^2 = 0.29 at 25 degrees), spans a
+few footing widths and needs many grains across the footing to form. A square flat punch
+of width B is pushed at ``--speed`` along the vertical into a bed of the bench's grains
+(4 mm, E x0.1, fill friction 1.5) in a box of 6 B x 6 B x 3 B, flat and tilted to 25
+degrees (tilted and rested as the bench beds are), for B / d = 1.5, 3 and 6, to half a
+width of penetration; the mean pressure between 0.1 B and 0.4 B of penetration and the peak
+pressure are compared.
+
+Results are written after every case (atomically, merged under a lock, so studies may run
+side by side) to ``--json`` (default ``benchmarks/results/slope_diagnostics.json``); a rerun
+skips the finished cases.
+
+    python benchmarks/slope_diagnostics.py --study rolling [--values default,0.24,0.15]
+        [--slopes 0,25] [--plot PATH]
+    python benchmarks/slope_diagnostics.py --study rest [--values 0.05]
+    python benchmarks/slope_diagnostics.py --study packing [--values 0.65]
+    python benchmarks/slope_diagnostics.py --study punch [--values 12,24,48,24:0.65] [--plot PATH]
+
+``--plot`` draws every 25-degree / flat ratio measured so far (the campaign's, the
+convergence study's variants and these studies') against the bench's 1.71 and the
+continuum bearing-capacity factor (1 - tan 25 deg)^2.
+"""
+from __future__ import annotations
+
+import argparse
+import fcntl
+import json
+import math
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from sinkenv.bench import BenchCase, DEMSettings
+from sinkenv.bench_sim import GripperBench, SlopeFailure
+from sinkenv.beds import FAILURE_RUNOUT, Bed, BedSpec, _surface_ids, _tilt, prepare_bed
+from sinkenv.coupling.dem_ground import MAX_OVERLAP_RATIO, DEMGround
+from sinkenv.coupling.geom_contacts import GeomContacts
+from sinkenv.coupling.geometry import BOX
+from sinkenv.dem.bed import packing_fraction, settle
+from sinkenv.dem.engine import DEMEngine, slope_gravity
+from sinkenv.io import write_json_atomic
+from sinkenv.load_law import SlowEntry
+from sinkenv.reference import bench_sinkage
+
+HERE = Path(__file__).resolve().parent
+
+
+def swapped_bed(slope: float, rolling_friction: float | None, settings: DEMSettings,
+                rest_time: float | None = None) -> Bed:
+    """The campaign's flat fill with the contact law's mu_r (and/or the rest time after the
+    tilt) replaced, tilted to ``slope`` and rested as :func:`sinkenv.beds.build_bed` does."""
+    spec = settings.bed_spec("toyoura", slope, 9.81)
+    base = prepare_bed(replace(spec, slope_deg=0.0, rest_time=0.0))
+    if rolling_friction is not None:
+        spec = replace(spec, rolling_friction=rolling_friction)
+    if rest_time is not None:
+        spec = replace(spec, rest_time=rest_time)
+    eng = DEMEngine(base.pos, base.radius, spec.material(), box=spec.box, vel=base.vel,
+                    omega=base.omega, gravity=slope_gravity(0.0, spec.gravity))
+    surf = _surface_ids(eng.pos, eng.radius, spec.box, 4 * spec.radius)
+    ids, before = eng.ids[surf].copy(), eng.pos[surf].copy()
+    _tilt(eng, slope, spec.gravity)
+    settle(eng, t_min=spec.rest_time, t_max=spec.rest_time)
+    runout = float(np.quantile(-(eng.pos[eng.slots_of(ids)][:, 0] - before[:, 0]), 0.9)
+                   / (2 * spec.radius))
+    order = np.argsort(eng.ids, kind="stable")
+    info = {"slope_failed": runout > FAILURE_RUNOUT, "runout_diameters": runout,
+            "packing_bulk": packing_fraction(eng.pos, eng.radius, spec.box)["bulk"]}
+    return Bed(spec, eng.pos[order].copy(), eng.vel[order].copy(), eng.omega[order].copy(),
+               eng.radius[order].copy(), info)
+
+
+def rolling_case(slope: float, value: str, rest: bool = False) -> dict:
+    """Slow-entry sinkage at 66 N on the central footprint with mu_r = ``value`` (or, with
+    ``rest``, the tilted bed rested ``value`` seconds)."""
+    settings = DEMSettings()
+    v = None if value == "default" else float(value)
+    t0 = time.perf_counter()
+    bed = swapped_bed(slope, None if rest else v, settings, v if rest else None)
+    out = {"slope_deg": slope, "rolling_friction": bed.spec.material().rolling_friction,
+           "rest_time_s": bed.spec.rest_time,
+           "runout_diameters": bed.info["runout_diameters"],
+           "packing_bulk": bed.info["packing_bulk"]}
+    try:
+        bench = GripperBench(slope, 9.81, ground=DEMGround(bed))
+    except SlopeFailure as exc:
+        return {**out, "error": f"slope failure: {exc}", "wall_s": time.perf_counter() - t0}
+    res = bench.run_slow(SlowEntry(bench.law(peak=66.0)).compressed(settings.time_compression))
+    return {**out, "sinkage_mm": 1e3 * res.sinkage_m, "wall_s": time.perf_counter() - t0}
+
+
+def packing_case(slope: float, value: str) -> dict:
+    """Slow-entry sinkage at 66 N on the central footprint of a bed filled with fill
+    friction ``value``."""
+    settings = DEMSettings(fill_friction=float(value), footprints=(0.0,))
+    t0 = time.perf_counter()
+    case = BenchCase(slope_deg=slope, entry="slow", backend="dem", dem=settings)
+    try:
+        res = case.run()
+    except SlopeFailure as exc:
+        return {"slope_deg": slope, "error": f"slope failure: {exc}",
+                "wall_s": time.perf_counter() - t0}
+    return {"slope_deg": slope, "fill_friction": float(value), "sinkage_mm": 1e3 * res.sinkage_m,
+            "packing_bulk": res.extras.get("packing_bulk"), "wall_s": time.perf_counter() - t0}
+
+
+def punch_case(slope: float, value: str, speed: float = 0.005, depth_ratio: float = 0.5) -> dict:
+    """Flat square punch of width ``value`` mm (``"24:0.65"``: with the bed filled at fill
+    friction 0.65 instead of 1.5) pushed along the vertical at ``speed``."""
+    w_mm, _, ff = value.partition(":")
+    width = float(w_mm) * 1e-3
+    t0 = time.perf_counter()
+    spec = BedSpec(box=(6 * width, 6 * width), depth=3 * width, slope_deg=slope, young_scale=0.1,
+                   fill_friction=float(ff) if ff else 1.5)
+    bed = prepare_bed(spec)
+    eng = bed.engine(max_overlap_ratio=MAX_OVERLAP_RATIO)
+    th = math.radians(slope)
+    down = np.array([-math.sin(th), 0.0, -math.cos(th)])  # the world vertical, bed frame
+    cx = cy = 3 * width
+    under = (np.abs(eng.pos[:, 0] - cx) < width / 2) & (np.abs(eng.pos[:, 1] - cy) < width / 2)
+    top = float((eng.pos[under, 2] + eng.radius[under]).max())
+    half_h = 0.25 * width
+    start = np.array([cx, cy, top + half_h + 0.001])  # 1 mm above the highest grain under it
+    geoms = GeomContacts(eng, np.array([BOX]), np.array([[width / 2, width / 2, half_h]]),
+                         np.zeros(1, dtype=np.int64), 1)
+    gmat = np.eye(3).reshape(1, 9)
+    n = int(math.ceil((depth_ratio * width + 0.001) / (speed * eng.dt)))
+    every = max(1, int(round(5e-4 / (speed * eng.dt))))  # a point per 0.5 mm
+    travel, force = [], []
+    for k in range(n):
+        c = (start + down * speed * eng.dt * k)[None, :]
+        f, t, w = geoms.compute(c, gmat, c, (down * speed)[None, :], np.zeros((1, 3)))
+        eng.step(1, external_force=f, external_torque=t)
+        if k % every == 0:
+            travel.append(speed * eng.dt * k)
+            force.append(float(-(w[0, :3] @ down)))
+    travel, force = np.array(travel), np.array(force)
+    first = int(np.argmax(force > 0.01 * force.max()))  # first contact
+    s = travel - travel[first]
+    window = (s > 0.1 * width) & (s < 0.4 * width)
+    return {"slope_deg": slope, "width_mm": float(w_mm), "fill_friction": spec.fill_friction,
+            "B_over_d": width / (2 * spec.radius),
+            "n_particles": int(eng.n), "packing_bulk": bed.info.get("packing_bulk"),
+            "runout_diameters": bed.info.get("runout_diameters"),
+            "pressure_Pa": float(force[window].mean() / width**2),
+            "peak_pressure_Pa": float(force.max() / width**2),
+            "travel_mm": (1e3 * s).tolist(), "force_N": force.tolist(),
+            "wall_s": time.perf_counter() - t0}
+
+
+def ratios(cases: dict, study: str, key: str) -> dict:
+    """Value -> (slope, result at that slope / flat result), at 25 degrees or, where the
+    25-degree bed failed, the steepest slope run."""
+    out: dict = {}
+    for name, c in sorted(cases.items(), key=lambda kv: float(kv[0].split("|")[2])):
+        st, val, slope = name.split("|")
+        flat = cases.get(f"{study}|{val}|0.0", {})
+        if st != study or float(slope) == 0.0 or key not in c or key not in flat:
+            continue
+        if float(slope) <= 25.0:
+            out[val] = (float(slope), c[key] / flat[key])
+    return out
+
+
+def summary_rows(diag: dict) -> list[tuple[str, float, str]]:
+    """Every 25-degree / flat ratio measured so far: the campaign's defaults and the
+    convergence study's variants (3 footprints), then this script's studies."""
+    res = HERE / "results"
+    rows = []
+    camp = json.loads((res / "bench_campaign.json").read_text())["cases"]  # "slow/25": case
+    camp = {(c["slope_deg"], c["entry"]): c for c in camp.values()
+            if c.get("soil", "toyoura") == "toyoura" and c.get("gravity", 9.81) == 9.81}
+    rows.append(("defaults (campaign, 3 footprints)",
+                 camp[(25.0, "slow")]["sinkage_mm"] / camp[(0.0, "slow")]["sinkage_mm"], "sinkage"))
+    flat = json.loads((res / "dem_convergence.json").read_text())["cases"]
+    steep = json.loads((res / "dem_convergence_25deg.json").read_text())["cases"]
+    labels = {"radius=0.005": "grain radius 5 mm", "radius=0.0033": "grain radius 3.3 mm",
+              "time_compression=2.5": "load law x2.5 (not x10)",
+              "young_scale=1.0": "Young's modulus x1, not x0.1"}
+    for key, label in labels.items():
+        if "sinkage_mm" in steep.get(key, {}) and "sinkage_mm" in flat.get(key, {}):
+            rows.append((label + " (3 footprints)",
+                         steep[key]["sinkage_mm"] / flat[key]["sinkage_mm"], "sinkage"))
+    for val, (slope, r) in ratios(diag, "rolling", "sinkage_mm").items():
+        at = "" if slope == 25.0 else f" (at {slope:g} deg: the 25-deg bed fails)"
+        mur = diag[f"rolling|{val}|0.0"]["rolling_friction"]
+        name = f"mu_r {mur:.3g}" + (" (calibrated)" if val == "default" else "")
+        rows.append((f"{name}, same fill{at}", r, "sinkage"))
+    for val, (slope, r) in ratios(diag, "rest", "sinkage_mm").items():
+        rows.append((f"tilted bed rested {val} s, not 0.5 s", r, "sinkage"))
+    for val, (slope, r) in ratios(diag, "packing", "sinkage_mm").items():
+        rows.append((f"denser bed: filled at friction {val}, not 1.5", r, "sinkage"))
+    for val, (slope, r) in ratios(diag, "punch", "pressure_Pa").items():
+        w_mm, _, ff = val.partition(":")
+        dense = f", fill friction {ff}" if ff else ""
+        rows.append((f"flat punch B = {w_mm} mm = {float(w_mm) / 8:g} grains{dense}", r, "pressure"))
+    return rows
+
+
+def record(path: Path, key: str, case: dict) -> dict:
+    """Add one finished case to the JSON at ``path`` and return its cases: read, merge and
+    write (atomically) under a lock, so studies run side by side never drop each other's."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.with_suffix(".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        done = json.loads(path.read_text()) if path.is_file() else {"cases": {}}
+        done["cases"][key] = case
+        write_json_atomic(path, done)
+    return done["cases"]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--study", choices=("rolling", "rest", "packing", "punch"), required=True)
+    ap.add_argument("--values", default=None,
+                    help="rolling: mu_r values ('default' = the calibrated one); rest: rest "
+                         "times after the tilt, s; punch: widths, mm")
+    ap.add_argument("--slopes", default="0,25", help="slopes to run, deg")
+    ap.add_argument("--json", type=Path, default=HERE / "results" / "slope_diagnostics.json")
+    ap.add_argument("--plot", type=Path, default=None,
+                    help="bar chart of every 25-degree / flat ratio measured so far")
+    args = ap.parse_args(argv)
+    values = args.values or {"rolling": "default,0.24,0.15", "rest": "0.05",
+                             "packing": "0.65", "punch": "12,24,48"}[args.study]
+    done = json.loads(args.json.read_text()) if args.json.is_file() else {"cases": {}}
+    todo = [(v, float(s)) for v in values.split(",") for s in args.slopes.split(",")]
+    run = {"rolling": rolling_case, "rest": lambda s, v: rolling_case(s, v, rest=True),
+           "packing": packing_case, "punch": punch_case}[args.study]
+    cases = done["cases"]
+    for value, slope in tqdm(todo, desc=args.study, unit="case"):
+        key = f"{args.study}|{value}|{slope}"
+        if key in cases:
+            continue
+        c = run(slope, value)
+        cases = record(args.json, key, c)
+        tqdm.write(f"{key}: {c.get('sinkage_mm', c.get('pressure_Pa', c.get('error')))}")
+    metric = "pressure_Pa" if args.study == "punch" else "sinkage_mm"
+    print(f"{args.study}: 25-degree / flat {metric}:")
+    for value, (slope, r) in ratios(cases, args.study, metric).items():
+        print(f"  {value}: {r:.3f} (at {slope:g} deg)")
+    if args.plot is not None:
+        from sinkenv.plots import plot_slope_ratios
+
+        bench = bench_sinkage()  # slope (deg) -> sinkage (m)
+        plot_slope_ratios(summary_rows(cases), args.plot,
+                          bench_ratio=bench[25.0] / bench[0.0],
+                          theory_ratio=(1 - math.tan(math.radians(25.0))) ** 2,
+                          title="The DEM bed on a 25-degree slope against flat ground, each "
+                                "variant alone\n(sinkage rows without '3 footprints': the "
+                                "central footprint only)")
+        print(f"plot: {args.plot}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
