@@ -2,8 +2,8 @@
 
 The bench's sinkage grows from 12.98 mm on flat ground to 22.26 mm at 25 degrees (ratio
 1.71); the DEM bed's stays about flat (ratio 0.9) at every grain size and ramp speed tried
-(``benchmarks/dem_convergence.py --slope 25``). These studies test two more suspects, each
-on its own, and record the 25-to-0-degree ratio:
+(``benchmarks/dem_convergence.py --slope 25``). These studies test more suspects, each on
+its own, and record the 25-to-0-degree ratio:
 
 ``--study rolling``: the contact law's rolling friction mu_r. The campaign's flat fill (the
 cached bed of the default :class:`~sinkenv.bench.DEMSettings`) is taken as it is, the
@@ -20,13 +20,14 @@ a denser one), central footprint.
 
 ``--study punch``: the footing's width in grains. The gripper presses on 12 mm thick
 fingers, 1.5 grain diameters at 4 mm radius; a bearing failure, the mechanism by which a
-slope loses strength (Vesic's slope factor (1 - tan beta)^2 = 0.29 at 25 degrees), spans a
+slope loses strength (Vesic's slope factor (1 - tan beta)^2 = 0.28 at 25 degrees), spans a
 few footing widths and needs many grains across the footing to form. A square flat punch
 of width B is pushed at ``--speed`` along the vertical into a bed of the bench's grains
 (4 mm, E x0.1, fill friction 1.5) in a box of 6 B x 6 B x 3 B, flat and tilted to 25
 degrees (tilted and rested as the bench beds are), for B / d = 1.5, 3 and 6, to half a
 width of penetration; the mean pressure between 0.1 B and 0.4 B of penetration and the peak
-pressure are compared.
+pressure are compared. Options per value (:func:`punch_options`): the fill friction, the
+box's length along the slope and the grains' size spread.
 
 Results are written after every case (atomically, merged under a lock, so studies may run
 side by side) to ``--json`` (default ``benchmarks/results/slope_diagnostics.json``); a rerun
@@ -36,7 +37,8 @@ skips the finished cases.
         [--slopes 0,25] [--plot PATH]
     python benchmarks/slope_diagnostics.py --study rest [--values 0.05]
     python benchmarks/slope_diagnostics.py --study packing [--values 0.65]
-    python benchmarks/slope_diagnostics.py --study punch [--values 12,24,48,24:0.65] [--plot PATH]
+    python benchmarks/slope_diagnostics.py --study punch
+        [--values 12,24,48,24:0.65,24:box=12,24:poly=0.3] [--plot PATH]
 
 ``--plot`` draws every 25-degree / flat ratio measured so far (the campaign's, the
 convergence study's variants and these studies') against the bench's 1.71 and the
@@ -129,19 +131,40 @@ def packing_case(slope: float, value: str) -> dict:
             "packing_bulk": res.extras.get("packing_bulk"), "wall_s": time.perf_counter() - t0}
 
 
+def punch_options(value: str) -> dict:
+    """``"24"``, ``"24:0.65"`` (fill friction 0.65) or ``"24:box=12:poly=0.3"``: the width
+    in mm, then ``ff`` (fill friction, 1.5), ``box`` (box length along the slope in widths,
+    6) and ``poly`` (the grains' +- size spread, 0.1)."""
+    w_mm, *rest = value.split(":")
+    opts = {"width_mm": float(w_mm), "ff": 1.5, "box": 6.0, "poly": 0.1}
+    for item in rest:
+        k, _, v = item.rpartition("=")
+        opts[k or "ff"] = float(v)
+    return opts
+
+
+def punch_label(value: str) -> str:
+    o = punch_options(value)
+    extra = [f"fill friction {o['ff']:g}"] if o["ff"] != 1.5 else []
+    extra += [f"box {o['box']:g} B long"] if o["box"] != 6.0 else []
+    extra += [f"sizes +-{100 * o['poly']:g} %"] if o["poly"] != 0.1 else []
+    return (f"flat punch B = {o['width_mm']:g} mm = {o['width_mm'] / 8:g} grains"
+            + "".join(", " + e for e in extra))
+
+
 def punch_case(slope: float, value: str, speed: float = 0.005, depth_ratio: float = 0.5) -> dict:
-    """Flat square punch of width ``value`` mm (``"24:0.65"``: with the bed filled at fill
-    friction 0.65 instead of 1.5) pushed along the vertical at ``speed``."""
-    w_mm, _, ff = value.partition(":")
-    width = float(w_mm) * 1e-3
+    """Flat square punch (:func:`punch_options` reads ``value``) pushed along the vertical
+    at ``speed`` into the middle of its bed."""
+    o = punch_options(value)
+    width = o["width_mm"] * 1e-3
     t0 = time.perf_counter()
-    spec = BedSpec(box=(6 * width, 6 * width), depth=3 * width, slope_deg=slope, young_scale=0.1,
-                   fill_friction=float(ff) if ff else 1.5)
+    spec = BedSpec(box=(o["box"] * width, 6 * width), depth=3 * width, slope_deg=slope,
+                   young_scale=0.1, fill_friction=o["ff"], polydispersity=o["poly"])
     bed = prepare_bed(spec)
     eng = bed.engine(max_overlap_ratio=MAX_OVERLAP_RATIO)
     th = math.radians(slope)
     down = np.array([-math.sin(th), 0.0, -math.cos(th)])  # the world vertical, bed frame
-    cx = cy = 3 * width
+    cx, cy = spec.box[0] / 2, spec.box[1] / 2
     under = (np.abs(eng.pos[:, 0] - cx) < width / 2) & (np.abs(eng.pos[:, 1] - cy) < width / 2)
     top = float((eng.pos[under, 2] + eng.radius[under]).max())
     half_h = 0.25 * width
@@ -163,7 +186,8 @@ def punch_case(slope: float, value: str, speed: float = 0.005, depth_ratio: floa
     first = int(np.argmax(force > 0.01 * force.max()))  # first contact
     s = travel - travel[first]
     window = (s > 0.1 * width) & (s < 0.4 * width)
-    return {"slope_deg": slope, "width_mm": float(w_mm), "fill_friction": spec.fill_friction,
+    return {"slope_deg": slope, "width_mm": o["width_mm"], "fill_friction": spec.fill_friction,
+            "box_m": list(spec.box), "polydispersity": spec.polydispersity,
             "B_over_d": width / (2 * spec.radius),
             "n_particles": int(eng.n), "packing_bulk": bed.info.get("packing_bulk"),
             "runout_diameters": bed.info.get("runout_diameters"),
@@ -216,9 +240,7 @@ def summary_rows(diag: dict) -> list[tuple[str, float, str]]:
     for val, (slope, r) in ratios(diag, "packing", "sinkage_mm").items():
         rows.append((f"denser bed: filled at friction {val}, not 1.5", r, "sinkage"))
     for val, (slope, r) in ratios(diag, "punch", "pressure_Pa").items():
-        w_mm, _, ff = val.partition(":")
-        dense = f", fill friction {ff}" if ff else ""
-        rows.append((f"flat punch B = {w_mm} mm = {float(w_mm) / 8:g} grains{dense}", r, "pressure"))
+        rows.append((punch_label(val), r, "pressure"))
     return rows
 
 

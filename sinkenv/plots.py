@@ -208,13 +208,13 @@ def plot_slope_ratios(rows: list[tuple[str, float, str]], path: str | Path,
         ax.axvline(1.0, color="0.4", lw=1, label="no change with slope")
         ref = bench_ratio if kind == "sinkage" else theory_ratio
         if ref is not None:
-            name = "bench" if kind == "sinkage" else "continuum bearing capacity, (1 - tan 25)^2"
+            name = "bench" if kind == "sinkage" else "continuum, (1 - tan 25)^2"
             ax.axvline(ref, color="k" if kind == "sinkage" else "tab:red",
                        ls="--" if kind == "sinkage" else ":", lw=1.2, label=f"{name}: {ref:.2f}")
         ax.set_xlim(0, top)
         ax.set_xlabel(xlabels[kind], fontsize=9)
         ax.grid(alpha=0.3, axis="x")
-        ax.legend(fontsize=8, loc="lower right")
+        ax.legend(fontsize=8, loc="lower right" if kind == "sinkage" else "center right")
     if title:
         axes[0, 0].set_title(title, fontsize=10)
     return _save(fig, path)
