@@ -29,8 +29,8 @@ width of penetration; the mean pressure between 0.1 B and 0.4 B of penetration a
 pressure are compared. Options per value (:func:`punch_options`): the fill friction, the
 box's length along the slope and the grains' size spread.
 
-Results are written after every case (atomically, merged under a lock, so studies may run
-side by side) to ``--json`` (default ``benchmarks/results/slope_diagnostics.json``); a rerun
+Results are written after every case, a case that raises as its error (atomically, merged
+under a lock, so studies may run side by side) to ``--json`` (default ``benchmarks/results/slope_diagnostics.json``); a rerun
 skips the finished cases.
 
     python benchmarks/slope_diagnostics.py --study rolling [--values default,0.24,0.15]
@@ -278,7 +278,10 @@ def main(argv=None) -> int:
         key = f"{args.study}|{value}|{slope}"
         if key in cases:
             continue
-        c = run(slope, value)
+        try:
+            c = run(slope, value)
+        except Exception as exc:  # recorded (a blow-up is a result too), the study goes on
+            c = {"slope_deg": slope, "error": f"{type(exc).__name__}: {exc}"}
         cases = record(args.json, key, c)
         tqdm.write(f"{key}: {c.get('sinkage_mm', c.get('pressure_Pa', c.get('error')))}")
     metric = "pressure_Pa" if args.study == "punch" else "sinkage_mm"
