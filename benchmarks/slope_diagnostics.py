@@ -47,7 +47,6 @@ continuum bearing-capacity factor (1 - tan 25 deg)^2.
 from __future__ import annotations
 
 import argparse
-import fcntl
 import json
 import math
 import time
@@ -59,7 +58,8 @@ from tqdm import tqdm
 
 from sinkenv.bench import BenchCase, DEMSettings
 from sinkenv.bench_sim import GripperBench, SlopeFailure
-from sinkenv.beds import FAILURE_RUNOUT, Bed, BedSpec, _surface_ids, _tilt, prepare_bed
+from sinkenv.beds import (FAILURE_RUNOUT, Bed, BedSpec, _locked, _surface_ids, _tilt,
+                          prepare_bed)
 from sinkenv.coupling.dem_ground import MAX_OVERLAP_RATIO, DEMGround
 from sinkenv.coupling.geom_contacts import GeomContacts
 from sinkenv.coupling.geometry import BOX
@@ -247,9 +247,7 @@ def summary_rows(diag: dict) -> list[tuple[str, float, str]]:
 def record(path: Path, key: str, case: dict) -> dict:
     """Add one finished case to the JSON at ``path`` and return its cases: read, merge and
     write (atomically) under a lock, so studies run side by side never drop each other's."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path.with_suffix(".lock"), "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
+    with _locked(path):  # the bed cache's lock: path.with_suffix(".lock"), exclusive
         done = json.loads(path.read_text()) if path.is_file() else {"cases": {}}
         done["cases"][key] = case
         write_json_atomic(path, done)
