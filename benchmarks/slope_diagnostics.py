@@ -29,6 +29,17 @@ width of penetration; the mean pressure between 0.1 B and 0.4 B of penetration a
 pressure are compared. Options per value (:func:`punch_options`): the fill friction, the
 box's length along the slope and the grains' size spread.
 
+``--study strip``: the same question at 16 grains and more, where a 3-D punch would need a
+few hundred thousand spheres: a rigid strip footing in plane strain (a slab 8 grains thick
+between the box's walls, the strip spanning it), grains of 1.25 mm radius with the bench's
+law (mu_r 0.314, E x0.1, fill friction 1.5 unless ``ff=``), the slab 6 B long and 2.5 B deep
+(100 mm at B / d = 16, the bench's depth), pushed at 10 mm/s (:func:`strip_options`).
+
+``--study tiltback``: whether the tilt itself stiffens the loose bed (the campaign's sinkage
+drops from 11.62 mm flat to 9.56 at 10 degrees). The campaign's flat fill is tilted to
+``value`` degrees and back at the same rate, rested as every bed is, and the flat slow-entry
+sinkage measured on the campaign's 3 footprints.
+
 Results are written after every case, a case that raises as its error (atomically, merged
 under a lock, so studies may run side by side) to ``--json`` (default ``benchmarks/results/slope_diagnostics.json``); a rerun
 skips the finished cases.
@@ -39,6 +50,8 @@ skips the finished cases.
     python benchmarks/slope_diagnostics.py --study packing [--values 0.65]
     python benchmarks/slope_diagnostics.py --study punch
         [--values 12,24,48,24:0.65,24:box=12,24:poly=0.3] [--plot PATH]
+    python benchmarks/slope_diagnostics.py --study strip [--values 16,16:ff=0.65]
+    python benchmarks/slope_diagnostics.py --study tiltback --values 25,10 --slopes 0
 
 ``--plot`` draws every 25-degree / flat ratio measured so far (the campaign's, the
 convergence study's variants and these studies') against the bench's 1.71 and the
@@ -58,8 +71,8 @@ from tqdm import tqdm
 
 from sinkenv.bench import BenchCase, DEMSettings
 from sinkenv.bench_sim import GripperBench, SlopeFailure
-from sinkenv.beds import (FAILURE_RUNOUT, Bed, BedSpec, _locked, _surface_ids, _tilt,
-                          prepare_bed)
+from sinkenv.beds import (FAILURE_RUNOUT, TILT_RATE, Bed, BedSpec, _locked, _surface_ids,
+                          _tilt, prepare_bed)
 from sinkenv.coupling.dem_ground import MAX_OVERLAP_RATIO, DEMGround
 from sinkenv.coupling.geom_contacts import GeomContacts
 from sinkenv.coupling.geometry import BOX
@@ -73,9 +86,11 @@ HERE = Path(__file__).resolve().parent
 
 
 def swapped_bed(slope: float, rolling_friction: float | None, settings: DEMSettings,
-                rest_time: float | None = None) -> Bed:
+                rest_time: float | None = None, via: float = 0.0) -> Bed:
     """The campaign's flat fill with the contact law's mu_r (and/or the rest time after the
-    tilt) replaced, tilted to ``slope`` and rested as :func:`sinkenv.beds.build_bed` does."""
+    tilt) replaced, tilted to ``slope`` and rested as :func:`sinkenv.beds.build_bed` does.
+    With ``via`` (deg, flat ``slope`` only), the bed is first tilted to ``via`` and back to
+    flat at the same rate, then rested: the tilt's disturbance without the slope."""
     spec = settings.bed_spec("toyoura", slope, 9.81)
     base = prepare_bed(replace(spec, slope_deg=0.0, rest_time=0.0))
     if rolling_friction is not None:
@@ -86,7 +101,15 @@ def swapped_bed(slope: float, rolling_friction: float | None, settings: DEMSetti
                     omega=base.omega, gravity=slope_gravity(0.0, spec.gravity))
     surf = _surface_ids(eng.pos, eng.radius, spec.box, 4 * spec.radius)
     ids, before = eng.ids[surf].copy(), eng.pos[surf].copy()
-    _tilt(eng, slope, spec.gravity)
+    _tilt(eng, via if via else slope, spec.gravity)
+    if via:
+        if slope != 0.0:
+            raise ValueError(f"via needs a flat final bed, got slope {slope!r}")
+        n = max(1, int(math.ceil(via / 0.5)))  # back, as sinkenv.beds._tilt goes forth
+        per = max(1, int(round(via / TILT_RATE / n / eng.dt)))
+        for k in range(n - 1, -1, -1):
+            eng.gravity = slope_gravity(via * k / n, spec.gravity)
+            eng.step(per)
     settle(eng, t_min=spec.rest_time, t_max=spec.rest_time)
     runout = float(np.quantile(-(eng.pos[eng.slots_of(ids)][:, 0] - before[:, 0]), 0.9)
                    / (2 * spec.radius))
@@ -114,6 +137,26 @@ def rolling_case(slope: float, value: str, rest: bool = False) -> dict:
         return {**out, "error": f"slope failure: {exc}", "wall_s": time.perf_counter() - t0}
     res = bench.run_slow(SlowEntry(bench.law(peak=66.0)).compressed(settings.time_compression))
     return {**out, "sinkage_mm": 1e3 * res.sinkage_m, "wall_s": time.perf_counter() - t0}
+
+
+def tiltback_case(slope: float, value: str) -> dict:
+    """Slow-entry sinkage at 66 N, mean of the campaign's 3 footprints, on the campaign's flat
+    fill tilted to ``value`` degrees and back before its rest (``slope`` 0), or, at a slope,
+    on the campaign's bed of that slope rebuilt the same way (a check: it must reproduce the
+    campaign)."""
+    settings = DEMSettings()
+    via = float(value)
+    t0 = time.perf_counter()
+    bed = swapped_bed(slope, None, settings, via=via if slope == 0.0 else 0.0)
+    sinks = []
+    for dx in settings.footprints:
+        bench = GripperBench(slope, 9.81, ground=DEMGround(bed, offset=(dx, 0.0)))
+        law = SlowEntry(bench.law(peak=66.0)).compressed(settings.time_compression)
+        sinks.append(1e3 * bench.run_slow(law).sinkage_m)
+    return {"slope_deg": slope, "via_deg": via if slope == 0.0 else None,
+            "sinkage_mm": float(np.mean(sinks)), "footprint_sinkage_mm": sinks,
+            "runout_diameters": bed.info["runout_diameters"],
+            "packing_bulk": bed.info["packing_bulk"], "wall_s": time.perf_counter() - t0}
 
 
 def packing_case(slope: float, value: str) -> dict:
@@ -197,6 +240,92 @@ def punch_case(slope: float, value: str, speed: float = 0.005, depth_ratio: floa
             "wall_s": time.perf_counter() - t0}
 
 
+def strip_options(value: str) -> dict:
+    """``"16"`` or ``"16:r=1.25:t=8:L=6:D=2.5:v=10:ff=1.5"``: the strip's width B in grain
+    diameters, then the grain radius ``r`` (mm), the slab's thickness ``t`` (grain diameters),
+    the box's length ``L`` along the slope and depth ``D`` (both in widths B), the push speed
+    ``v`` (mm/s) and the fill friction ``ff`` (1.5: the bench's loose bed)."""
+    b_d, *rest = value.split(":")
+    opts = {"B_over_d": float(b_d), "r": 1.25, "t": 8.0, "L": 6.0, "D": 2.5, "v": 10.0,
+            "ff": 1.5}
+    for item in rest:
+        k, _, v = item.partition("=")
+        if k not in opts:
+            raise ValueError(f"strip option must be one of {sorted(opts)}, got {k!r}")
+        opts[k] = float(v)
+    return opts
+
+
+def strip_label(value: str) -> str:
+    o = strip_options(value)
+    extra = f", fill friction {o['ff']:g}" if o["ff"] != 1.5 else ""
+    return f"plane-strain strip, B = {o['B_over_d']:g} grains (radius {o['r']:g} mm){extra}"
+
+
+def strip_case(slope: float, value: str, depth_ratio: float = 0.45) -> dict:
+    """A rigid strip footing (plane strain) pushed along the vertical into a thin slab.
+
+    Why: a square punch of 6 grains needs 21 600 spheres; the bearing failure that a slope
+    weakens needs 15 or more grains across the footing to form, which in 3-D is a few hundred
+    thousand. A slab ``t`` grains thick between the sandbox's own walls, with the strip
+    spanning it (a gap of half a radius at each end, too narrow for a grain), keeps the
+    mechanism in the plane of the slope at 16 or more grains with ~30 000 spheres. Grains:
+    the bench's law (Toyoura, E x0.1, mu_r 0.314 as calibrated at 4 mm, which the heap
+    test shows is size-free in grain units, fill friction 1.5), smaller (``r``) so the slab's
+    depth stays the bench's 100 mm. Reported: the mean pressure between 0.1 B and 0.4 B of
+    penetration, the peak, and N_gamma = 2 q / (gamma B) with the bed's own unit weight."""
+    o = strip_options(value)
+    r = o["r"] * 1e-3
+    width = o["B_over_d"] * 2 * r
+    thick = o["t"] * 2 * r
+    speed = o["v"] * 1e-3
+    t0 = time.perf_counter()
+    spec = BedSpec(box=(o["L"] * width, thick), depth=o["D"] * width, slope_deg=slope, radius=r,
+                   young_scale=0.1, fill_friction=o["ff"], rolling_friction=0.314)
+    bed = prepare_bed(spec, progress=True)
+    eng = bed.engine(max_overlap_ratio=MAX_OVERLAP_RATIO)
+    th = math.radians(slope)
+    down = np.array([-math.sin(th), 0.0, -math.cos(th)])  # the world vertical, bed frame
+    cx, cy = spec.box[0] / 2, spec.box[1] / 2
+    under = np.abs(eng.pos[:, 0] - cx) < width / 2
+    top = float((eng.pos[under, 2] + eng.radius[under]).max())
+    half_h = 0.25 * width
+    start = np.array([cx, cy, top + half_h + 0.001])  # 1 mm above the highest grain under it
+    half_t = thick / 2 - 0.5 * r
+    geoms = GeomContacts(eng, np.array([BOX]), np.array([[width / 2, half_t, half_h]]),
+                         np.zeros(1, dtype=np.int64), 1)
+    gmat = np.eye(3).reshape(1, 9)
+    n = int(math.ceil((depth_ratio * width + 0.001) / (speed * eng.dt)))
+    every = max(1, int(round(2.5e-4 / (speed * eng.dt))))  # a point per 0.25 mm
+    travel, force, lateral = [], [], []
+    for k in tqdm(range(n), desc=f"strip {value} at {slope:g} deg", unit="step",
+                  mininterval=10, leave=False):
+        c = (start + down * speed * eng.dt * k)[None, :]
+        f, t, w = geoms.compute(c, gmat, c, (down * speed)[None, :], np.zeros((1, 3)))
+        eng.step(1, external_force=f, external_torque=t)
+        if k % every == 0:
+            travel.append(speed * eng.dt * k)
+            force.append(float(-(w[0, :3] @ down)))
+            lateral.append(float(w[0, 0] * math.cos(th) - w[0, 2] * math.sin(th)))
+    travel, force = np.array(travel), np.array(force)
+    first = int(np.argmax(force > 0.01 * force.max()))  # first contact
+    s = travel - travel[first]
+    window = (s > 0.1 * width) & (s < 0.4 * width)
+    area = width * 2 * half_t
+    pf = bed.info.get("packing_bulk") or bed.info.get("packing_overall")
+    unit_weight = spec.material().density * pf * spec.gravity
+    q = float(force[window].mean() / area)
+    return {"slope_deg": slope, "B_over_d": o["B_over_d"], "radius_mm": o["r"],
+            "fill_friction": o["ff"],
+            "width_mm": 1e3 * width, "thickness_mm": 1e3 * thick, "speed_mm_s": o["v"],
+            "box_m": list(spec.box), "depth_m": spec.depth, "n_particles": int(eng.n),
+            "packing": pf, "runout_diameters": bed.info.get("runout_diameters"),
+            "pressure_Pa": q, "peak_pressure_Pa": float(force.max() / area),
+            "N_gamma": 2 * q / (unit_weight * width),
+            "travel_mm": (1e3 * s).tolist(), "force_N": force.tolist(),
+            "lateral_force_N": lateral, "wall_s": time.perf_counter() - t0}
+
+
 def ratios(cases: dict, study: str, key: str) -> dict:
     """Value -> (slope, result at that slope / flat result), at 25 degrees or, where the
     25-degree bed failed, the steepest slope run."""
@@ -237,10 +366,18 @@ def summary_rows(diag: dict) -> list[tuple[str, float, str]]:
         rows.append((f"{name}, same fill{at}", r, "sinkage"))
     for val, (slope, r) in ratios(diag, "rest", "sinkage_mm").items():
         rows.append((f"tilted bed rested {val} s, not 0.5 s", r, "sinkage"))
+    for name, c in sorted(diag.items()):
+        st, val, slope = name.split("|")
+        if st == "tiltback" and float(slope) == 0.0 and "sinkage_mm" in c:
+            rows.append((f"flat bed tilted to {val} deg and back (3 footprints): campaign's "
+                         f"25 deg / it", camp[(25.0, "slow")]["sinkage_mm"] / c["sinkage_mm"],
+                         "sinkage"))
     for val, (slope, r) in ratios(diag, "packing", "sinkage_mm").items():
         rows.append((f"denser bed: filled at friction {val}, not 1.5", r, "sinkage"))
     for val, (slope, r) in ratios(diag, "punch", "pressure_Pa").items():
         rows.append((punch_label(val), r, "pressure"))
+    for val, (slope, r) in ratios(diag, "strip", "pressure_Pa").items():
+        rows.append((strip_label(val), r, "pressure"))
     return rows
 
 
@@ -256,7 +393,7 @@ def record(path: Path, key: str, case: dict) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--study", choices=("rolling", "rest", "packing", "punch"), required=True)
+    ap.add_argument("--study", choices=("rolling", "rest", "packing", "punch", "strip", "tiltback"), required=True)
     ap.add_argument("--values", default=None,
                     help="rolling: mu_r values ('default' = the calibrated one); rest: rest "
                          "times after the tilt, s; punch: widths, mm")
@@ -266,11 +403,13 @@ def main(argv=None) -> int:
                     help="bar chart of every 25-degree / flat ratio measured so far")
     args = ap.parse_args(argv)
     values = args.values or {"rolling": "default,0.24,0.15", "rest": "0.05",
-                             "packing": "0.65", "punch": "12,24,48"}[args.study]
+                             "packing": "0.65", "punch": "12,24,48", "strip": "16",
+                             "tiltback": "25"}[args.study]
     done = json.loads(args.json.read_text()) if args.json.is_file() else {"cases": {}}
     todo = [(v, float(s)) for v in values.split(",") for s in args.slopes.split(",")]
     run = {"rolling": rolling_case, "rest": lambda s, v: rolling_case(s, v, rest=True),
-           "packing": packing_case, "punch": punch_case}[args.study]
+           "packing": packing_case, "punch": punch_case, "strip": strip_case,
+           "tiltback": tiltback_case}[args.study]
     cases = done["cases"]
     for value, slope in tqdm(todo, desc=args.study, unit="case"):
         key = f"{args.study}|{value}|{slope}"
@@ -282,7 +421,7 @@ def main(argv=None) -> int:
             c = {"slope_deg": slope, "error": f"{type(exc).__name__}: {exc}"}
         cases = record(args.json, key, c)
         tqdm.write(f"{key}: {c.get('sinkage_mm', c.get('pressure_Pa', c.get('error')))}")
-    metric = "pressure_Pa" if args.study == "punch" else "sinkage_mm"
+    metric = "pressure_Pa" if args.study in ("punch", "strip") else "sinkage_mm"
     print(f"{args.study}: 25-degree / flat {metric}:")
     for value, (slope, r) in ratios(cases, args.study, metric).items():
         print(f"  {value}: {r:.3f} (at {slope:g} deg)")

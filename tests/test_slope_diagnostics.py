@@ -1,0 +1,47 @@
+"""The slope diagnostics (benchmarks/slope_diagnostics.py): how a study's values are read,
+and how the 25-degree / flat ratios are formed from the recorded cases."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def diag():
+    spec = importlib.util.spec_from_file_location("slope_diagnostics",
+                                                  ROOT / "benchmarks" / "slope_diagnostics.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["slope_diagnostics"] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_strip_options_default_to_the_bench_law_and_parse_each_key(diag):
+    assert diag.strip_options("16") == {"B_over_d": 16.0, "r": 1.25, "t": 8.0, "L": 6.0,
+                                        "D": 2.5, "v": 10.0, "ff": 1.5}
+    o = diag.strip_options("8:ff=0.65:r=2:v=5")
+    assert (o["B_over_d"], o["ff"], o["r"], o["v"]) == (8.0, 0.65, 2.0, 5.0)
+    assert "fill friction 0.65" in diag.strip_label("8:ff=0.65")
+    assert "fill friction" not in diag.strip_label("8")
+
+
+def test_strip_options_refuse_an_unknown_key_by_name(diag):
+    with pytest.raises(ValueError, match="strip option must be one of .*'depth'"):
+        diag.strip_options("16:depth=3")
+
+
+def test_punch_options_read_a_bare_number_as_the_fill_friction(diag):
+    assert diag.punch_options("24:0.65")["ff"] == 0.65
+    assert diag.punch_options("24:box=12")["box"] == 12.0
+
+
+def test_ratios_pair_each_slope_with_the_same_values_flat_case(diag):
+    cases = {"strip|16|0.0": {"pressure_Pa": 10.0}, "strip|16|25.0": {"pressure_Pa": 8.0},
+             "strip|8|0.0": {"pressure_Pa": 4.0},  # no sloped case: no ratio
+             "strip|4|25.0": {"error": "blow-up"},  # no flat case and no result: none
+             "punch|16|25.0": {"pressure_Pa": 1.0}}  # another study
+    assert diag.ratios(cases, "strip", "pressure_Pa") == {"16": (25.0, 0.8)}
