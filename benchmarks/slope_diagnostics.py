@@ -40,6 +40,10 @@ drops from 11.62 mm flat to 9.56 at 10 degrees). The campaign's flat fill is til
 ``value`` degrees and back at the same rate, rested as every bed is, and the flat slow-entry
 sinkage measured on the campaign's 3 footprints.
 
+``--study forces``: how the sand carries the gripper at 66 N (the campaign's bed, one
+footprint, ``value`` in mm along x): the sand's total reaction in the bed frame, its angle to
+the slope's normal, the share of each phalanx rank and the palm's tilt.
+
 Results are written after every case, a case that raises as its error (atomically, merged
 under a lock, so studies may run side by side) to ``--json`` (default ``benchmarks/results/slope_diagnostics.json``); a rerun
 skips the finished cases.
@@ -52,6 +56,7 @@ skips the finished cases.
         [--values 12,24,48,24:0.65,24:box=12,24:poly=0.3] [--plot PATH]
     python benchmarks/slope_diagnostics.py --study strip [--values 16,16:ff=0.65]
     python benchmarks/slope_diagnostics.py --study tiltback --values 25,10 --slopes 0
+    python benchmarks/slope_diagnostics.py --study forces [--values 0]
 
 ``--plot`` draws every 25-degree / flat ratio measured so far (the campaign's, the
 convergence study's variants and these studies') against the bench's 1.71 and the
@@ -77,6 +82,7 @@ from sinkenv.coupling.dem_ground import MAX_OVERLAP_RATIO, DEMGround
 from sinkenv.coupling.geom_contacts import GeomContacts
 from sinkenv.coupling.geometry import BOX
 from sinkenv.dem.bed import packing_fraction, settle
+from sinkenv.dem.errors import DEMBlowUpError
 from sinkenv.dem.engine import DEMEngine, slope_gravity
 from sinkenv.io import write_json_atomic
 from sinkenv.load_law import SlowEntry
@@ -157,6 +163,36 @@ def tiltback_case(slope: float, value: str) -> dict:
             "sinkage_mm": float(np.mean(sinks)), "footprint_sinkage_mm": sinks,
             "runout_diameters": bed.info["runout_diameters"],
             "packing_bulk": bed.info["packing_bulk"], "wall_s": time.perf_counter() - t0}
+
+
+def forces_case(slope: float, value: str) -> dict:
+    """How the sand carries the gripper at 66 N (slow entry, the campaign's bed, the footprint
+    at ``value`` mm): the sand's total reaction on the gripper in the bed frame (``normal``
+    along the bed's normal, ``along_slope`` positive uphill), its angle to the bed's normal
+    (the load's is the slope angle: the wrist's slide takes the rest), the share carried by
+    each phalanx rank (1 at the palm to 4 at the tip), and the palm's tilt."""
+    import mujoco
+
+    settings = DEMSettings(footprints=(float(value) * 1e-3,))
+    t0 = time.perf_counter()
+    case = BenchCase(slope_deg=slope, entry="slow", backend="dem", dem=settings)
+    bench, res = case.simulate(False, settings.footprints[0])
+    m, d = bench.model, bench.data
+    rot = bench.ground.R  # bed -> world
+    body = lambda name: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)  # noqa: E731
+    ranks = np.zeros((4, 3))
+    for f in range(1, 9):
+        for k in range(1, 5):
+            ranks[k - 1] += rot.T @ d.xfrc_applied[body(f"finger{f}_phalanx{k}"), :3]
+    total = rot.T @ d.xfrc_applied[:, :3].sum(axis=0)
+    joint = lambda name: d.qpos[m.jnt_qposadr[mujoco.mj_name2id(  # noqa: E731
+        m, mujoco.mjtObj.mjOBJ_JOINT, name)]]
+    return {"slope_deg": slope, "footprint_mm": float(value), "sinkage_mm": 1e3 * res.sinkage_m,
+            "normal_N": float(total[2]), "along_slope_N": float(total[0]),
+            "reaction_angle_deg": math.degrees(math.atan2(total[0], total[2])),
+            "normal_share_by_phalanx": (ranks[:, 2] / total[2]).tolist(),
+            "palm_tilt_deg": [math.degrees(joint("wrist_roll")), math.degrees(joint("wrist_pitch"))],
+            "wall_s": time.perf_counter() - t0}
 
 
 def packing_case(slope: float, value: str) -> dict:
@@ -298,11 +334,16 @@ def strip_case(slope: float, value: str, depth_ratio: float = 0.45) -> dict:
     n = int(math.ceil((depth_ratio * width + 0.001) / (speed * eng.dt)))
     every = max(1, int(round(2.5e-4 / (speed * eng.dt))))  # a point per 0.25 mm
     travel, force, lateral = [], [], []
+    stopped = None
     for k in tqdm(range(n), desc=f"strip {value} at {slope:g} deg", unit="step",
                   mininterval=10, leave=False):
         c = (start + down * speed * eng.dt * k)[None, :]
         f, t, w = geoms.compute(c, gmat, c, (down * speed)[None, :], np.zeros((1, 3)))
-        eng.step(1, external_force=f, external_torque=t)
+        try:
+            eng.step(1, external_force=f, external_torque=t)
+        except DEMBlowUpError as exc:  # soft grains crushed under a dense bed's strip
+            stopped = f"{type(exc).__name__}: {exc}"
+            break
         if k % every == 0:
             travel.append(speed * eng.dt * k)
             force.append(float(-(w[0, :3] @ down)))
@@ -310,9 +351,11 @@ def strip_case(slope: float, value: str, depth_ratio: float = 0.45) -> dict:
     travel, force = np.array(travel), np.array(force)
     first = int(np.argmax(force > 0.01 * force.max()))  # first contact
     s = travel - travel[first]
+    if stopped is not None and s[-1] < 0.4 * width:  # the window is not covered: no result
+        raise DEMBlowUpError(f"at {1e3 * s[-1]:.1f} mm of {1e3 * 0.4 * width:.1f}: {stopped}")
     window = (s > 0.1 * width) & (s < 0.4 * width)
     area = width * 2 * half_t
-    pf = bed.info.get("packing_bulk") or bed.info.get("packing_overall")
+    pf = bed.info["packing_overall"]  # the slab is too thin for a wall-free core ("bulk")
     unit_weight = spec.material().density * pf * spec.gravity
     q = float(force[window].mean() / area)
     return {"slope_deg": slope, "B_over_d": o["B_over_d"], "radius_mm": o["r"],
@@ -323,7 +366,8 @@ def strip_case(slope: float, value: str, depth_ratio: float = 0.45) -> dict:
             "pressure_Pa": q, "peak_pressure_Pa": float(force.max() / area),
             "N_gamma": 2 * q / (unit_weight * width),
             "travel_mm": (1e3 * s).tolist(), "force_N": force.tolist(),
-            "lateral_force_N": lateral, "wall_s": time.perf_counter() - t0}
+            "lateral_force_N": lateral, "stopped_early": stopped,
+            "wall_s": time.perf_counter() - t0}
 
 
 def ratios(cases: dict, study: str, key: str) -> dict:
@@ -369,14 +413,15 @@ def summary_rows(diag: dict) -> list[tuple[str, float, str]]:
     for name, c in sorted(diag.items()):
         st, val, slope = name.split("|")
         if st == "tiltback" and float(slope) == 0.0 and "sinkage_mm" in c:
-            rows.append((f"flat bed tilted to {val} deg and back (3 footprints): campaign's "
-                         f"25 deg / it", camp[(25.0, "slow")]["sinkage_mm"] / c["sinkage_mm"],
-                         "sinkage"))
+            rows.append((f"25 deg against a flat bed tilted to {val} deg and back (3 fp.)",
+                         camp[(25.0, "slow")]["sinkage_mm"] / c["sinkage_mm"], "sinkage"))
     for val, (slope, r) in ratios(diag, "packing", "sinkage_mm").items():
         rows.append((f"denser bed: filled at friction {val}, not 1.5", r, "sinkage"))
     for val, (slope, r) in ratios(diag, "punch", "pressure_Pa").items():
         rows.append((punch_label(val), r, "pressure"))
-    for val, (slope, r) in ratios(diag, "strip", "pressure_Pa").items():
+    strips = ratios(diag, "strip", "pressure_Pa")
+    for val in sorted(strips, key=lambda v: (strip_options(v)["B_over_d"], -strip_options(v)["ff"])):
+        slope, r = strips[val]
         rows.append((strip_label(val), r, "pressure"))
     return rows
 
@@ -393,7 +438,7 @@ def record(path: Path, key: str, case: dict) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--study", choices=("rolling", "rest", "packing", "punch", "strip", "tiltback"), required=True)
+    ap.add_argument("--study", choices=("rolling", "rest", "packing", "punch", "strip", "tiltback", "forces"), required=True)
     ap.add_argument("--values", default=None,
                     help="rolling: mu_r values ('default' = the calibrated one); rest: rest "
                          "times after the tilt, s; punch: widths, mm")
@@ -404,12 +449,12 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     values = args.values or {"rolling": "default,0.24,0.15", "rest": "0.05",
                              "packing": "0.65", "punch": "12,24,48", "strip": "16",
-                             "tiltback": "25"}[args.study]
+                             "tiltback": "25", "forces": "0"}[args.study]
     done = json.loads(args.json.read_text()) if args.json.is_file() else {"cases": {}}
     todo = [(v, float(s)) for v in values.split(",") for s in args.slopes.split(",")]
     run = {"rolling": rolling_case, "rest": lambda s, v: rolling_case(s, v, rest=True),
            "packing": packing_case, "punch": punch_case, "strip": strip_case,
-           "tiltback": tiltback_case}[args.study]
+           "tiltback": tiltback_case, "forces": forces_case}[args.study]
     cases = done["cases"]
     for value, slope in tqdm(todo, desc=args.study, unit="case"):
         key = f"{args.study}|{value}|{slope}"
@@ -432,9 +477,9 @@ def main(argv=None) -> int:
         plot_slope_ratios(summary_rows(cases), args.plot,
                           bench_ratio=bench[25.0] / bench[0.0],
                           theory_ratio=(1 - math.tan(math.radians(25.0))) ** 2,
-                          title="The DEM bed on a 25-degree slope against flat ground, each "
-                                "variant alone\n(sinkage rows without '3 footprints': the "
-                                "central footprint only)")
+                          title="The DEM bed at 25 degrees against flat ground, each variant "
+                                "alone\n(sinkage rows without '3 footprints': the central "
+                                "footprint only)")
         print(f"plot: {args.plot}")
     return 0
 

@@ -214,7 +214,7 @@ def plot_slope_ratios(rows: list[tuple[str, float, str]], path: str | Path,
         ax.set_xlim(0, top)
         ax.set_xlabel(xlabels[kind], fontsize=9)
         ax.grid(alpha=0.3, axis="x")
-        ax.legend(fontsize=8, loc="lower right" if kind == "sinkage" else "center right")
+        ax.legend(fontsize=8, loc="lower right" if kind == "sinkage" else "upper right")
     if title:
         axes[0, 0].set_title(title, fontsize=10)
     return _save(fig, path)
