@@ -40,6 +40,15 @@ drops from 11.62 mm flat to 9.56 at 10 degrees). The campaign's flat fill is til
 ``value`` degrees and back at the same rate, rested as every bed is, and the flat slow-entry
 sinkage measured on the campaign's 3 footprints.
 
+``--study stability --slopes 30,31,...``: the tilting-box test on the campaign's bed: the
+surface layer's run-out (grain diameters) when tilted to each slope, and whether the bed
+failed (run-out above 2 diameters): where the DEM bed stops standing, against the heap's
+33.7-degree repose angle and the bench's sand, which held at 35 degrees.
+
+``--study finegrain --values 2.5``: the gripper on the bench's sandbox of finer grains (the
+campaign's law and preparation held fixed: mu_r 0.314, E x0.1, fill friction 1.5), central
+footprint.
+
 ``--study forces``: how the sand carries the gripper at 66 N (the campaign's bed, one
 footprint, ``value`` in mm along x): the sand's total reaction in the bed frame, its angle to
 the slope's normal, the share of each phalanx rank and the palm's tilt.
@@ -57,6 +66,8 @@ skips the finished cases.
     python benchmarks/slope_diagnostics.py --study strip [--values 16,16:ff=0.65]
     python benchmarks/slope_diagnostics.py --study tiltback --values 25,10 --slopes 0
     python benchmarks/slope_diagnostics.py --study forces [--values 0]
+    python benchmarks/slope_diagnostics.py --study stability --slopes 30,31,32,33,34,35
+    python benchmarks/slope_diagnostics.py --study finegrain --values 2.5
 
 ``--plot`` draws every 25-degree / flat ratio measured so far (the campaign's, the
 convergence study's variants and these studies') against the bench's 1.71 and the
@@ -193,6 +204,40 @@ def forces_case(slope: float, value: str) -> dict:
             "normal_share_by_phalanx": (ranks[:, 2] / total[2]).tolist(),
             "palm_tilt_deg": [math.degrees(joint("wrist_roll")), math.degrees(joint("wrist_pitch"))],
             "wall_s": time.perf_counter() - t0}
+
+
+def stability_case(slope: float, value: str) -> dict:
+    """Whether the campaign's bed stands when tilted to ``slope`` (the tilting-box test, as the
+    bench's sandbox was inclined): the surface layer's run-out over the tilt and the rest, in
+    grain diameters, against :data:`sinkenv.beds.FAILURE_RUNOUT`. ``value`` is unused
+    ("default": the campaign's settings)."""
+    t0 = time.perf_counter()
+    bed = prepare_bed(DEMSettings().bed_spec("toyoura", slope, 9.81))
+    return {"slope_deg": slope, "runout_diameters": bed.info["runout_diameters"],
+            "slope_failed": bed.info["slope_failed"], "packing_bulk": bed.info["packing_bulk"],
+            "wall_s": time.perf_counter() - t0}
+
+
+def finegrain_case(slope: float, value: str) -> dict:
+    """Slow-entry sinkage at 66 N on the central footprint of a sandbox bed of grains of
+    radius ``value`` mm with the campaign's law and preparation held fixed (mu_r 0.314, E x0.1,
+    fill friction 1.5, load law x10): the gripper itself at finer grains than the
+    convergence study's 3.3 mm (whose bed keeps the calibrated values too)."""
+    settings = DEMSettings()
+    t0 = time.perf_counter()
+    spec = BedSpec(radius=float(value) * 1e-3, slope_deg=slope, young_scale=settings.young_scale,
+                   fill_friction=1.5, rolling_friction=0.314, box=settings.box,
+                   depth=settings.depth)
+    bed = prepare_bed(spec, progress=True)
+    out = {"slope_deg": slope, "radius_mm": float(value), "n_particles": bed.n,
+           "packing_bulk": bed.info.get("packing_bulk"),
+           "runout_diameters": bed.info["runout_diameters"]}
+    try:
+        bench = GripperBench(slope, 9.81, ground=DEMGround(bed))
+    except SlopeFailure as exc:
+        return {**out, "error": f"slope failure: {exc}", "wall_s": time.perf_counter() - t0}
+    res = bench.run_slow(SlowEntry(bench.law(peak=66.0)).compressed(settings.time_compression))
+    return {**out, "sinkage_mm": 1e3 * res.sinkage_m, "wall_s": time.perf_counter() - t0}
 
 
 def packing_case(slope: float, value: str) -> dict:
@@ -415,6 +460,8 @@ def summary_rows(diag: dict) -> list[tuple[str, float, str]]:
         if st == "tiltback" and float(slope) == 0.0 and "sinkage_mm" in c:
             rows.append((f"25 deg against a flat bed tilted to {val} deg and back (3 fp.)",
                          camp[(25.0, "slow")]["sinkage_mm"] / c["sinkage_mm"], "sinkage"))
+    for val, (slope, r) in ratios(diag, "finegrain", "sinkage_mm").items():
+        rows.append((f"grain radius {val} mm, the campaign's law and fill", r, "sinkage"))
     for val, (slope, r) in ratios(diag, "packing", "sinkage_mm").items():
         rows.append((f"denser bed: filled at friction {val}, not 1.5", r, "sinkage"))
     for val, (slope, r) in ratios(diag, "punch", "pressure_Pa").items():
@@ -438,7 +485,7 @@ def record(path: Path, key: str, case: dict) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--study", choices=("rolling", "rest", "packing", "punch", "strip", "tiltback", "forces"), required=True)
+    ap.add_argument("--study", choices=("rolling", "rest", "packing", "punch", "strip", "tiltback", "forces", "stability", "finegrain"), required=True)
     ap.add_argument("--values", default=None,
                     help="rolling: mu_r values ('default' = the calibrated one); rest: rest "
                          "times after the tilt, s; punch: widths, mm")
@@ -449,12 +496,14 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     values = args.values or {"rolling": "default,0.24,0.15", "rest": "0.05",
                              "packing": "0.65", "punch": "12,24,48", "strip": "16",
-                             "tiltback": "25", "forces": "0"}[args.study]
+                             "tiltback": "25", "forces": "0", "stability": "default",
+                             "finegrain": "2.5"}[args.study]
     done = json.loads(args.json.read_text()) if args.json.is_file() else {"cases": {}}
     todo = [(v, float(s)) for v in values.split(",") for s in args.slopes.split(",")]
     run = {"rolling": rolling_case, "rest": lambda s, v: rolling_case(s, v, rest=True),
            "packing": packing_case, "punch": punch_case, "strip": strip_case,
-           "tiltback": tiltback_case, "forces": forces_case}[args.study]
+           "tiltback": tiltback_case, "forces": forces_case,
+           "stability": stability_case, "finegrain": finegrain_case}[args.study]
     cases = done["cases"]
     for value, slope in tqdm(todo, desc=args.study, unit="case"):
         key = f"{args.study}|{value}|{slope}"
@@ -465,7 +514,9 @@ def main(argv=None) -> int:
         except Exception as exc:  # recorded (a blow-up is a result too), the study goes on
             c = {"slope_deg": slope, "error": f"{type(exc).__name__}: {exc}"}
         cases = record(args.json, key, c)
-        tqdm.write(f"{key}: {c.get('sinkage_mm', c.get('pressure_Pa', c.get('error')))}")
+        shown = next((c[k] for k in ("sinkage_mm", "pressure_Pa", "runout_diameters", "error")
+                      if k in c), None)
+        tqdm.write(f"{key}: {shown}")
     metric = "pressure_Pa" if args.study in ("punch", "strip") else "sinkage_mm"
     print(f"{args.study}: 25-degree / flat {metric}:")
     for value, (slope, r) in ratios(cases, args.study, metric).items():
