@@ -1,11 +1,15 @@
 """Sand-bed preparation: jittered lattice fill, settling under gravity, packing fraction."""
 from __future__ import annotations
 
+import io
 import math
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
+
+from sinkenv.io import write_bytes_atomic
 
 from .materials import Material, load_material
 
@@ -104,7 +108,8 @@ def packing_fraction(pos, radius, box, margin: float | None = None) -> dict:
     ``bulk``: sphere volume whose centres lie in an inner region (``margin``, default 4
     mean diameters, from the walls, the floor and the free surface) over that region's
     volume. ``overall``: total sphere volume over Lx Ly H, with H the mean surface height
-    (highest sphere top in square columns of 2 mean diameters)."""
+    (highest sphere top in square columns of 2 mean diameters). ``bulk`` is NaN where the
+    inner region is less than a grain thick along any side (a thin slab or a shallow bed)."""
     pos = np.asarray(pos)
     radius = np.asarray(radius)
     lx, ly = float(box[0]), float(box[1])
@@ -120,8 +125,10 @@ def packing_fraction(pos, radius, box, margin: float | None = None) -> dict:
     vol = 4.0 / 3.0 * np.pi * radius**3
     inner = ((pos[:, 0] > m) & (pos[:, 0] < lx - m) & (pos[:, 1] > m) & (pos[:, 1] < ly - m)
              & (pos[:, 2] > m) & (pos[:, 2] < h - m))
-    region = (lx - 2 * m) * (ly - 2 * m) * (h - 2 * m)
-    bulk = float(vol[inner].sum() / region) if region > 0 else float("nan")
+    sides = (lx - 2 * m, ly - 2 * m, h - 2 * m)
+    region = sides[0] * sides[1] * sides[2]
+    # a core thinner than a grain holds too few centres to mean anything: no bulk value
+    bulk = float(vol[inner].sum() / region) if min(sides) >= d else float("nan")
     return {"bulk": bulk, "overall": float(vol.sum() / (lx * ly * h)), "height": h}
 
 
@@ -142,9 +149,12 @@ def settled_bed(n_particles: int = 30_000, box=(0.446, 0.332), radius: float = 0
            f"_r{radius:g}_p{polydispersity:g}_s{seed}.npz")
     path = Path(cache_dir) / key if cache_dir is not None else None
     if path is not None and path.is_file():
-        data = np.load(path, allow_pickle=False)
-        info = {k: float(data[k]) for k in data.files if k not in ("pos", "radius")}
-        return data["pos"], data["radius"], info
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                info = {k: float(data[k]) for k in data.files if k not in ("pos", "radius")}
+                return np.array(data["pos"]), np.array(data["radius"]), info
+        except Exception as exc:  # truncated or foreign file: rebuild, never trust it
+            warnings.warn(f"bed cache {path} is unreadable ({exc!r}); rebuilding", stacklevel=2)
     pos, rad = lattice_bed(box, radius=radius, material=mat, seed=seed,
                            polydispersity=polydispersity, n_particles=n_particles)
     eng = DEMEngine(pos, rad, mat, box=box)
@@ -152,7 +162,8 @@ def settled_bed(n_particles: int = 30_000, box=(0.446, 0.332), radius: float = 0
     info.update(packing_fraction(eng.pos, eng.radius, box))
     order = np.argsort(eng.ids)
     pos, rad = eng.pos[order].copy(), eng.radius[order].copy()
-    if path is not None:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        np.savez(path, pos=pos, radius=rad, **{k: float(v) for k, v in info.items()})
+    if path is not None:  # written whole or not at all (a temporary file renamed over it)
+        buf = io.BytesIO()
+        np.savez(buf, pos=pos, radius=rad, **{k: float(v) for k, v in info.items()})
+        write_bytes_atomic(path, buf.getvalue())
     return pos, rad, info
