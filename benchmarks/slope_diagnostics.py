@@ -87,12 +87,11 @@ from tqdm import tqdm
 
 from sinkenv.bench import BenchCase, DEMSettings
 from sinkenv.bench_sim import GripperBench, SlopeFailure
-from sinkenv.beds import (FAILURE_RUNOUT, TILT_RATE, Bed, BedSpec, _locked, _surface_ids,
-                          _tilt, prepare_bed)
+from sinkenv.beds import Bed, BedSpec, _locked, prepare_bed, tilt_and_rest
 from sinkenv.coupling.dem_ground import MAX_OVERLAP_RATIO, DEMGround
 from sinkenv.coupling.geom_contacts import GeomContacts
 from sinkenv.coupling.geometry import BOX
-from sinkenv.dem.bed import packing_fraction, settle
+from sinkenv.dem.bed import packing_fraction
 from sinkenv.dem.errors import DEMBlowUpError
 from sinkenv.dem.engine import DEMEngine, slope_gravity
 from sinkenv.io import write_json_atomic
@@ -116,22 +115,11 @@ def swapped_bed(slope: float, rolling_friction: float | None, settings: DEMSetti
         spec = replace(spec, rest_time=rest_time)
     eng = DEMEngine(base.pos, base.radius, spec.material(), box=spec.box, vel=base.vel,
                     omega=base.omega, gravity=slope_gravity(0.0, spec.gravity))
-    surf = _surface_ids(eng.pos, eng.radius, spec.box, 4 * spec.radius)
-    ids, before = eng.ids[surf].copy(), eng.pos[surf].copy()
-    _tilt(eng, via if via else slope, spec.gravity)
-    if via:
-        if slope != 0.0:
-            raise ValueError(f"via needs a flat final bed, got slope {slope!r}")
-        n = max(1, int(math.ceil(via / 0.5)))  # back, as sinkenv.beds._tilt goes forth
-        per = max(1, int(round(via / TILT_RATE / n / eng.dt)))
-        for k in range(n - 1, -1, -1):
-            eng.gravity = slope_gravity(via * k / n, spec.gravity)
-            eng.step(per)
-    settle(eng, t_min=spec.rest_time, t_max=spec.rest_time)
-    runout = float(np.quantile(-(eng.pos[eng.slots_of(ids)][:, 0] - before[:, 0]), 0.9)
-                   / (2 * spec.radius))
+    if via and slope != 0.0:
+        raise ValueError(f"via needs a flat final bed, got slope {slope!r}")
+    rest = tilt_and_rest(eng, spec, via_deg=via or None)
     order = np.argsort(eng.ids, kind="stable")
-    info = {"slope_failed": runout > FAILURE_RUNOUT, "runout_diameters": runout,
+    info = {"slope_failed": rest["slope_failed"], "runout_diameters": rest["runout_diameters"],
             "packing_bulk": packing_fraction(eng.pos, eng.radius, spec.box)["bulk"]}
     return Bed(spec, eng.pos[order].copy(), eng.vel[order].copy(), eng.omega[order].copy(),
                eng.radius[order].copy(), info)

@@ -56,7 +56,7 @@ FAILURE_RUNOUT = 2.0
 #: bed, because a loose bed keeps compacting while it rests (3 s more stiffened the flat bed's
 #: sinkage by 11 %): beds of different slopes must have the same age
 REST_TIME = 0.5
-#: how fast a bed is tilted to its slope, deg/s (see :func:`_tilt`)
+#: how fast a bed is tilted to its slope, deg/s (see :func:`tilt`)
 TILT_RATE = 20.0
 #: overlap guard (delta / r) while the lattice fill lands (impacts of up to ~2 m/s)
 FILL_OVERLAP_LIMIT = 0.4
@@ -187,16 +187,7 @@ def build_bed(spec: BedSpec, progress: bool = False, cache_dir=None) -> Bed:
     info["slope_failed"] = False
     info["runout_diameters"] = 0.0
     if spec.rest_time > 0.0:
-        surf = _surface_ids(eng.pos, eng.radius, spec.box, 4 * spec.radius)
-        ids = eng.ids[surf].copy()
-        before = eng.pos[surf].copy()
-        info["tilt_time"] = _tilt(eng, spec.slope_deg, spec.gravity)
-        info["rest"] = settle(eng, t_min=spec.rest_time, t_max=spec.rest_time, verbose=progress)
-        after = eng.pos[eng.slots_of(ids)]
-        runout = np.quantile(-(after[:, 0] - before[:, 0]), 0.9) / (2 * spec.radius)
-        info["runout_diameters"] = float(runout)
-        # failure = the surface ran out downhill
-        info["slope_failed"] = bool(runout > FAILURE_RUNOUT)
+        info.update(tilt_and_rest(eng, spec, progress=progress))
     pf = packing_fraction(eng.pos, eng.radius, spec.box)
     bulk = pf["bulk"] if math.isfinite(pf["bulk"]) else None  # None: box too small for a core
     info.update({"packing_bulk": bulk, "packing_overall": pf["overall"],
@@ -206,15 +197,43 @@ def build_bed(spec: BedSpec, progress: bool = False, cache_dir=None) -> Bed:
                eng.radius[order].copy(), info)
 
 
-def _tilt(eng: DEMEngine, slope_deg: float, g: float) -> float:
-    """Turn gravity to ``slope_deg`` at :data:`TILT_RATE`, a step per 0.5 deg, as the bench's
-    sandbox was inclined: slowly. (Turned at once, gravity's new sideways component shakes a
-    loose bed: a 10-degree jump and back stiffened the flat bed's sinkage by 23 %, and 30
-    degrees avalanched.) Returns the simulated time taken, s."""
-    n = max(1, int(math.ceil(slope_deg / 0.5)))
-    per = max(1, int(round(slope_deg / TILT_RATE / n / eng.dt)))
+def tilt_and_rest(eng: DEMEngine, spec: BedSpec, via_deg: float | None = None,
+                  progress: bool = False) -> dict:
+    """Stage 4 of the preparation, on the bed held by ``eng``: tilt gravity to the spec's
+    slope (:func:`tilt`), rest exactly ``spec.rest_time``, and measure how far the surface
+    layer ran downhill meanwhile (90th percentile, in particle diameters; above
+    :data:`FAILURE_RUNOUT` the slope failed). With ``via_deg`` (a flat spec only), gravity is
+    first turned to ``via_deg`` and back at the same rate: the tilt's disturbance without the
+    slope (a diagnostic). Returns ``tilt_time``, ``rest``, ``runout_diameters``,
+    ``slope_failed``."""
+    if via_deg is not None and spec.slope_deg != 0.0:
+        raise ValueError(f"via_deg needs a flat spec, got slope_deg {spec.slope_deg!r}")
+    surf = _surface_ids(eng.pos, eng.radius, spec.box, 4 * spec.radius)
+    ids = eng.ids[surf].copy()
+    before = eng.pos[surf].copy()
+    if via_deg is None:
+        tilt_time = tilt(eng, spec.slope_deg, spec.gravity)
+    else:
+        tilt_time = tilt(eng, via_deg, spec.gravity)
+        tilt_time += tilt(eng, 0.0, spec.gravity, start_deg=via_deg)
+    rest = settle(eng, t_min=spec.rest_time, t_max=spec.rest_time, verbose=progress)
+    after = eng.pos[eng.slots_of(ids)]
+    runout = float(np.quantile(-(after[:, 0] - before[:, 0]), 0.9) / (2 * spec.radius))
+    # failure = the surface ran out downhill
+    return {"tilt_time": tilt_time, "rest": rest, "runout_diameters": runout,
+            "slope_failed": bool(runout > FAILURE_RUNOUT)}
+
+
+def tilt(eng: DEMEngine, slope_deg: float, g: float, start_deg: float = 0.0) -> float:
+    """Turn gravity from ``start_deg`` to ``slope_deg`` at :data:`TILT_RATE`, a step per
+    0.5 deg, as the bench's sandbox was inclined: slowly. (Turned at once, gravity's new
+    sideways component shakes a loose bed: a 10-degree jump and back stiffened the flat bed's
+    sinkage by 23 %, and 30 degrees avalanched.) Returns the simulated time taken, s."""
+    span = abs(slope_deg - start_deg)
+    n = max(1, int(math.ceil(span / 0.5)))
+    per = max(1, int(round(span / TILT_RATE / n / eng.dt)))
     for k in range(1, n + 1):
-        eng.gravity = slope_gravity(slope_deg * k / n, g)
+        eng.gravity = slope_gravity((start_deg * (n - k) + slope_deg * k) / n, g)
         eng.step(per)
     return n * per * eng.dt
 

@@ -113,3 +113,25 @@ def test_concurrent_workers_prepare_one_valid_bed(tmp_path):
 def test_bad_spec_names_the_parameter(kw, name):
     with pytest.raises(ValueError, match=name):
         BedSpec(**kw)
+
+
+def test_tilt_turns_gravity_gradually_either_way_and_reports_its_time(flat_bed):
+    from sinkenv.beds import TILT_RATE, tilt
+    from sinkenv.dem.engine import slope_gravity
+
+    _, bed = flat_bed
+    eng = bed.engine()
+    t_up = tilt(eng, 10.0, 9.81)
+    assert np.allclose(eng.gravity, slope_gravity(10.0, 9.81))
+    assert t_up == pytest.approx(10.0 / TILT_RATE, rel=0.05)  # 20 deg/s, a step per 0.5 deg
+    t_down = tilt(eng, 0.0, 9.81, start_deg=10.0)
+    assert np.allclose(eng.gravity, slope_gravity(0.0, 9.81))
+    assert t_down == pytest.approx(t_up)
+
+
+def test_tilt_and_rest_with_a_detour_is_for_flat_beds_only(flat_bed):
+    from sinkenv.beds import tilt_and_rest
+
+    _, bed = flat_bed
+    with pytest.raises(ValueError, match="via_deg needs a flat spec"):
+        tilt_and_rest(bed.engine(), BedSpec(**SMALL, slope_deg=10.0), via_deg=20.0)
