@@ -115,14 +115,31 @@ def swapped_bed(slope: float, rolling_friction: float | None, settings: DEMSetti
         spec = replace(spec, rest_time=rest_time)
     eng = DEMEngine(base.pos, base.radius, spec.material(), box=spec.box, vel=base.vel,
                     omega=base.omega, gravity=slope_gravity(0.0, spec.gravity))
-    if via and slope != 0.0:
-        raise ValueError(f"via needs a flat final bed, got slope {slope!r}")
-    rest = tilt_and_rest(eng, spec, via_deg=via or None)
+    rest = tilt_and_rest(eng, spec, via_deg=via or None)  # refuses a detour on a slope
     order = np.argsort(eng.ids, kind="stable")
     info = {"slope_failed": rest["slope_failed"], "runout_diameters": rest["runout_diameters"],
             "packing_bulk": packing_fraction(eng.pos, eng.radius, spec.box)["bulk"]}
     return Bed(spec, eng.pos[order].copy(), eng.vel[order].copy(), eng.omega[order].copy(),
                eng.radius[order].copy(), info)
+
+
+def slow_sinkage_mm(bed: Bed, slope: float, dx: float = 0.0) -> float:
+    """Slow-entry sinkage at 66 N, mm, on ``bed`` with the gripper ``dx`` (m) off the box's
+    centre along x, at the campaign's time compression; raises :class:`SlopeFailure` on a
+    bed that failed when tilted."""
+    bench = GripperBench(slope, 9.81, ground=DEMGround(bed, offset=(dx, 0.0)))
+    law = SlowEntry(bench.law(peak=66.0)).compressed(DEMSettings().time_compression)
+    return 1e3 * bench.run_slow(law).sinkage_m
+
+
+def slow_case_on(bed: Bed, slope: float, out: dict, t0: float) -> dict:
+    """``out`` plus the central footprint's :func:`slow_sinkage_mm`, or the slope failure as
+    the case's error, and the wall time since ``t0``."""
+    try:
+        sinkage = slow_sinkage_mm(bed, slope)
+    except SlopeFailure as exc:
+        return {**out, "error": f"slope failure: {exc}", "wall_s": time.perf_counter() - t0}
+    return {**out, "sinkage_mm": sinkage, "wall_s": time.perf_counter() - t0}
 
 
 def rolling_case(slope: float, value: str, rest: bool = False) -> dict:
@@ -136,12 +153,7 @@ def rolling_case(slope: float, value: str, rest: bool = False) -> dict:
            "rest_time_s": bed.spec.rest_time,
            "runout_diameters": bed.info["runout_diameters"],
            "packing_bulk": bed.info["packing_bulk"]}
-    try:
-        bench = GripperBench(slope, 9.81, ground=DEMGround(bed))
-    except SlopeFailure as exc:
-        return {**out, "error": f"slope failure: {exc}", "wall_s": time.perf_counter() - t0}
-    res = bench.run_slow(SlowEntry(bench.law(peak=66.0)).compressed(settings.time_compression))
-    return {**out, "sinkage_mm": 1e3 * res.sinkage_m, "wall_s": time.perf_counter() - t0}
+    return slow_case_on(bed, slope, out, t0)
 
 
 def tiltback_case(slope: float, value: str) -> dict:
@@ -153,11 +165,7 @@ def tiltback_case(slope: float, value: str) -> dict:
     via = float(value)
     t0 = time.perf_counter()
     bed = swapped_bed(slope, None, settings, via=via if slope == 0.0 else 0.0)
-    sinks = []
-    for dx in settings.footprints:
-        bench = GripperBench(slope, 9.81, ground=DEMGround(bed, offset=(dx, 0.0)))
-        law = SlowEntry(bench.law(peak=66.0)).compressed(settings.time_compression)
-        sinks.append(1e3 * bench.run_slow(law).sinkage_m)
+    sinks = [slow_sinkage_mm(bed, slope, dx) for dx in settings.footprints]
     return {"slope_deg": slope, "via_deg": via if slope == 0.0 else None,
             "sinkage_mm": float(np.mean(sinks)), "footprint_sinkage_mm": sinks,
             "runout_diameters": bed.info["runout_diameters"],
@@ -220,12 +228,7 @@ def finegrain_case(slope: float, value: str) -> dict:
     out = {"slope_deg": slope, "radius_mm": float(value), "n_particles": bed.n,
            "packing_bulk": bed.info.get("packing_bulk"),
            "runout_diameters": bed.info["runout_diameters"]}
-    try:
-        bench = GripperBench(slope, 9.81, ground=DEMGround(bed))
-    except SlopeFailure as exc:
-        return {**out, "error": f"slope failure: {exc}", "wall_s": time.perf_counter() - t0}
-    res = bench.run_slow(SlowEntry(bench.law(peak=66.0)).compressed(settings.time_compression))
-    return {**out, "sinkage_mm": 1e3 * res.sinkage_m, "wall_s": time.perf_counter() - t0}
+    return slow_case_on(bed, slope, out, t0)
 
 
 def packing_case(slope: float, value: str) -> dict:
@@ -264,6 +267,47 @@ def punch_label(value: str) -> str:
             + "".join(", " + e for e in extra))
 
 
+def push_box(eng: DEMEngine, slope: float, half, speed: float, distance: float,
+             sample: float, label: str, under_half_y: float | None = None):
+    """Push a rigid box geom of half-sizes ``half`` (bed frame, base parallel to the bed)
+    along the world vertical at ``speed`` into the middle of the bed held by ``eng``, from
+    1 mm above the highest grain under it (within ``half[0]`` along x and, if given,
+    ``under_half_y`` along y) for ``distance`` more, sampled every ``sample`` of travel.
+    Returns (penetration from first contact (m), force along the push (N), horizontal force
+    on the box (N, uphill positive), the :class:`DEMBlowUpError` that stopped the push early
+    or None)."""
+    th = math.radians(slope)
+    down = np.array([-math.sin(th), 0.0, -math.cos(th)])  # the world vertical, bed frame
+    cx, cy = eng.box[0] / 2, eng.box[1] / 2
+    under = np.abs(eng.pos[:, 0] - cx) < half[0]
+    if under_half_y is not None:
+        under &= np.abs(eng.pos[:, 1] - cy) < under_half_y
+    top = float((eng.pos[under, 2] + eng.radius[under]).max())
+    start = np.array([cx, cy, top + half[2] + 0.001])  # 1 mm above the highest grain under it
+    geoms = GeomContacts(eng, np.array([BOX]), np.array([list(half)]),
+                         np.zeros(1, dtype=np.int64), 1)
+    gmat = np.eye(3).reshape(1, 9)
+    n = int(math.ceil((distance + 0.001) / (speed * eng.dt)))
+    every = max(1, int(round(sample / (speed * eng.dt))))
+    travel, force, lateral = [], [], []
+    stopped = None
+    for k in tqdm(range(n), desc=label, unit="step", mininterval=10, leave=False):
+        c = (start + down * speed * eng.dt * k)[None, :]
+        f, t, w = geoms.compute(c, gmat, c, (down * speed)[None, :], np.zeros((1, 3)))
+        try:
+            eng.step(1, external_force=f, external_torque=t)
+        except DEMBlowUpError as exc:  # soft grains crushed under a dense bed's footing
+            stopped = exc
+            break
+        if k % every == 0:
+            travel.append(speed * eng.dt * k)
+            force.append(float(-(w[0, :3] @ down)))
+            lateral.append(float(w[0, 0] * math.cos(th) - w[0, 2] * math.sin(th)))
+    travel, force = np.array(travel), np.array(force)
+    first = int(np.argmax(force > 0.01 * force.max()))  # first contact
+    return travel - travel[first], force, lateral, stopped
+
+
 def punch_case(slope: float, value: str, speed: float = 0.005, depth_ratio: float = 0.5) -> dict:
     """Flat square punch (:func:`punch_options` reads ``value``) pushed along the vertical
     at ``speed`` into the middle of its bed."""
@@ -274,29 +318,11 @@ def punch_case(slope: float, value: str, speed: float = 0.005, depth_ratio: floa
                    young_scale=0.1, fill_friction=o["ff"], polydispersity=o["poly"])
     bed = prepare_bed(spec)
     eng = bed.engine(max_overlap_ratio=MAX_OVERLAP_RATIO)
-    th = math.radians(slope)
-    down = np.array([-math.sin(th), 0.0, -math.cos(th)])  # the world vertical, bed frame
-    cx, cy = spec.box[0] / 2, spec.box[1] / 2
-    under = (np.abs(eng.pos[:, 0] - cx) < width / 2) & (np.abs(eng.pos[:, 1] - cy) < width / 2)
-    top = float((eng.pos[under, 2] + eng.radius[under]).max())
-    half_h = 0.25 * width
-    start = np.array([cx, cy, top + half_h + 0.001])  # 1 mm above the highest grain under it
-    geoms = GeomContacts(eng, np.array([BOX]), np.array([[width / 2, width / 2, half_h]]),
-                         np.zeros(1, dtype=np.int64), 1)
-    gmat = np.eye(3).reshape(1, 9)
-    n = int(math.ceil((depth_ratio * width + 0.001) / (speed * eng.dt)))
-    every = max(1, int(round(5e-4 / (speed * eng.dt))))  # a point per 0.5 mm
-    travel, force = [], []
-    for k in range(n):
-        c = (start + down * speed * eng.dt * k)[None, :]
-        f, t, w = geoms.compute(c, gmat, c, (down * speed)[None, :], np.zeros((1, 3)))
-        eng.step(1, external_force=f, external_torque=t)
-        if k % every == 0:
-            travel.append(speed * eng.dt * k)
-            force.append(float(-(w[0, :3] @ down)))
-    travel, force = np.array(travel), np.array(force)
-    first = int(np.argmax(force > 0.01 * force.max()))  # first contact
-    s = travel - travel[first]
+    s, force, _, stopped = push_box(eng, slope, (width / 2, width / 2, 0.25 * width), speed,
+                                    depth_ratio * width, 5e-4, f"punch {value} at {slope:g} deg",
+                                    under_half_y=width / 2)  # a point per 0.5 mm
+    if stopped is not None:
+        raise stopped
     window = (s > 0.1 * width) & (s < 0.4 * width)
     return {"slope_deg": slope, "width_mm": o["width_mm"], "fill_friction": spec.fill_friction,
             "box_m": list(spec.box), "polydispersity": spec.polydispersity,
@@ -353,37 +379,11 @@ def strip_case(slope: float, value: str, depth_ratio: float = 0.45) -> dict:
                    young_scale=0.1, fill_friction=o["ff"], rolling_friction=0.314)
     bed = prepare_bed(spec, progress=True)
     eng = bed.engine(max_overlap_ratio=MAX_OVERLAP_RATIO)
-    th = math.radians(slope)
-    down = np.array([-math.sin(th), 0.0, -math.cos(th)])  # the world vertical, bed frame
-    cx, cy = spec.box[0] / 2, spec.box[1] / 2
-    under = np.abs(eng.pos[:, 0] - cx) < width / 2
-    top = float((eng.pos[under, 2] + eng.radius[under]).max())
-    half_h = 0.25 * width
-    start = np.array([cx, cy, top + half_h + 0.001])  # 1 mm above the highest grain under it
     half_t = thick / 2 - 0.5 * r
-    geoms = GeomContacts(eng, np.array([BOX]), np.array([[width / 2, half_t, half_h]]),
-                         np.zeros(1, dtype=np.int64), 1)
-    gmat = np.eye(3).reshape(1, 9)
-    n = int(math.ceil((depth_ratio * width + 0.001) / (speed * eng.dt)))
-    every = max(1, int(round(2.5e-4 / (speed * eng.dt))))  # a point per 0.25 mm
-    travel, force, lateral = [], [], []
-    stopped = None
-    for k in tqdm(range(n), desc=f"strip {value} at {slope:g} deg", unit="step",
-                  mininterval=10, leave=False):
-        c = (start + down * speed * eng.dt * k)[None, :]
-        f, t, w = geoms.compute(c, gmat, c, (down * speed)[None, :], np.zeros((1, 3)))
-        try:
-            eng.step(1, external_force=f, external_torque=t)
-        except DEMBlowUpError as exc:  # soft grains crushed under a dense bed's strip
-            stopped = f"{type(exc).__name__}: {exc}"
-            break
-        if k % every == 0:
-            travel.append(speed * eng.dt * k)
-            force.append(float(-(w[0, :3] @ down)))
-            lateral.append(float(w[0, 0] * math.cos(th) - w[0, 2] * math.sin(th)))
-    travel, force = np.array(travel), np.array(force)
-    first = int(np.argmax(force > 0.01 * force.max()))  # first contact
-    s = travel - travel[first]
+    s, force, lateral, exc = push_box(eng, slope, (width / 2, half_t, 0.25 * width), speed,
+                                      depth_ratio * width, 2.5e-4,
+                                      f"strip {value} at {slope:g} deg")  # a point per 0.25 mm
+    stopped = None if exc is None else f"{type(exc).__name__}: {exc}"
     if stopped is not None and s[-1] < 0.4 * width:  # the window is not covered: no result
         raise DEMBlowUpError(f"at {1e3 * s[-1]:.1f} mm of {1e3 * 0.4 * width:.1f}: {stopped}")
     window = (s > 0.1 * width) & (s < 0.4 * width)
