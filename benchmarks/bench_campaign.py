@@ -4,8 +4,9 @@ Runs (DEM backend, default settings; each finished case saved at once, a rerun r
 - slow entry at 0, 5, ..., 35 deg (the bench's protocol; 0 deg is the calibration point,
   the rest are predictions);
 - fast entry at 0, 15, 25, 35 deg (slow against fast);
-- regolith under lunar and Martian gravity at 0 deg, slow entry, the same 20 kg robot (peak
-  66 N x g / 9.81), against the Earth (Toyoura) curve, as the study compared them;
+- regolith under lunar and Martian gravity at 0 deg, slow entry, the same 20 kg robot (every
+  force of the protocol x g / 9.81: peak, preload, increments), against the Earth (Toyoura)
+  curve, as the study compared them; and the Moon with its zero at Earth's 5 N;
 - ``free``: slow entry at every slope and fast entry at 0, 15, 25, 35 deg on the free mount
   (the palm free across the load axis: the study's load law as a net force, so the sand
   carries its downslope part), beside the turret's (the bench's) above.
@@ -45,7 +46,10 @@ def plan(groups: set[str]) -> list[tuple[str, BenchCase]]:
                   for s in (0, 15, 25, 35)]
     if "gravity" in groups:
         cases += [("gravity/regolith/moon", BenchCase(entry="slow", soil="regolith", gravity="moon")),
-                  ("gravity/regolith/mars", BenchCase(entry="slow", soil="regolith", gravity="mars"))]
+                  ("gravity/regolith/mars", BenchCase(entry="slow", soil="regolith", gravity="mars")),
+                  # the zero kept at Earth's 5 N (the campaign's protocol before session 9)
+                  ("gravity/regolith/moon/preload5",
+                   BenchCase(entry="slow", soil="regolith", gravity="moon", preload=5.0))]
     return cases
 
 

@@ -72,6 +72,11 @@ no longer lie down parallel to the surface and the reaction moves downhill. The 
 beds, slow entry (``H:fast``: the fast entry), turret, the mean of its 3 footprints; not
 fitted to anything.
 
+``--study wrist --values 10000 --slopes 0,15,25``: no universal joint at all, the bench's
+"force meter rigidly linked to the gripper" read literally: a torsional spring of ``value``
+N m/rad (and its critical damping) holds each wrist hinge to the level palm; the campaign's
+beds, slow entry, turret, 3 footprints, and the same gripper on the rigid floor. Not fitted.
+
 ``--study forces``: how the sand carries the gripper at 66 N (the campaign's bed, one
 footprint, ``value`` in mm along x): the sand's total reaction in the bed frame, its angle to
 the slope's normal, the share of each phalanx rank and the palm's tilt.
@@ -94,6 +99,7 @@ skips the finished cases.
     python benchmarks/slope_diagnostics.py --study steep --values 1,1:free --slopes 0,35
     python benchmarks/slope_diagnostics.py --study lateral --values 1000,10000 --slopes 0,25
     python benchmarks/slope_diagnostics.py --study pivot --values 30,60,120 --slopes 0,15,25
+    python benchmarks/slope_diagnostics.py --study wrist --values 10000 --slopes 0,15,25
 
 ``--plot`` draws every 25-degree / flat ratio measured so far (the campaign's, the
 convergence study's variants and these studies') against the bench's 1.71 and the
@@ -112,7 +118,7 @@ import numpy as np
 from tqdm import tqdm
 
 from sinkenv.bench import BenchCase, DEMSettings, default_restraint
-from sinkenv.bench_sim import GripperBench, SlopeFailure
+from sinkenv.bench_sim import GripperBench, RigidFloor, SlopeFailure
 from sinkenv.beds import Bed, BedSpec, _locked, prepare_bed, tilt_and_rest
 from sinkenv.coupling.dem_ground import MAX_OVERLAP_RATIO, DEMGround
 from sinkenv.coupling.geom_contacts import GeomContacts
@@ -123,6 +129,7 @@ from sinkenv.dem.engine import DEMEngine, slope_gravity
 from sinkenv.io import write_json_atomic
 from sinkenv.load_law import SlowEntry
 from sinkenv.mjcf_build import MOUNTS
+from sinkenv.model import NOSLIP_ITERATIONS, WRIST_HINGES
 from sinkenv.reference import bench_sinkage
 
 HERE = Path(__file__).resolve().parent
@@ -151,11 +158,15 @@ def swapped_bed(slope: float, rolling_friction: float | None, settings: DEMSetti
 
 
 def slow_run(bed: Bed, slope: float, dx: float = 0.0, mount: str = "turret",
-             lateral_stiffness: float = 0.0, pivot_height: float | None = None):
+             lateral_stiffness: float = 0.0, pivot_height: float | None = None,
+             wrist_stiffness: float = 0.0):
     """The slow entry to 66 N on ``bed`` with the gripper ``dx`` (m) off the box's centre
     along x, at the campaign's time compression, on ``mount`` (and the wrist's pivot
     ``pivot_height`` m above the palm centre); with ``lateral_stiffness`` (N/m, the free
-    mount only) a spring holds each horizontal slide to the turret's axis. Returns (the bench
+    mount only) a spring holds each horizontal slide to the turret's axis; with
+    ``wrist_stiffness`` (N m/rad) a torsional spring and its critical damping hold each of the
+    wrist's two hinges to the palm level (the palm's rotational inertia about the pivot taken
+    as the gripper's mass times 0.1 m squared). Returns (the bench
     in its final state, the result); raises :class:`SlopeFailure` on a bed that failed when
     tilted."""
     import mujoco
@@ -166,8 +177,21 @@ def slow_run(bed: Bed, slope: float, dx: float = 0.0, mount: str = "turret",
         for name in ("wrist_x", "wrist_y"):
             j = mujoco.mj_name2id(bench.model, mujoco.mjtObj.mjOBJ_JOINT, name)
             bench.model.jnt_stiffness[j] = lateral_stiffness  # about qpos_spring 0: the axis
+    if wrist_stiffness:
+        hold_wrist(bench, wrist_stiffness)
     law = SlowEntry(bench.law(peak=66.0)).compressed(DEMSettings().time_compression)
     return bench, bench.run_slow(law)
+
+
+def hold_wrist(bench: GripperBench, stiffness: float) -> None:
+    """A torsional spring of ``stiffness`` (N m/rad) about the level palm on each wrist hinge,
+    critically damped for a rotational inertia of the gripper's mass times (0.1 m)^2."""
+    m = bench.model
+    inertia = bench.gripper_mass * 0.1 ** 2
+    for name in WRIST_HINGES:
+        j = m.joint(name).id
+        m.jnt_stiffness[j] = stiffness  # about qpos_spring 0: the palm level
+        m.dof_damping[m.jnt_dofadr[j]] = 2.0 * math.sqrt(stiffness * inertia)
 
 
 def slow_sinkage_mm(bed: Bed, slope: float, dx: float = 0.0, mount: str = "turret",
@@ -317,6 +341,37 @@ def pivot_case(slope: float, value: str) -> dict:
             "sinkage_mm": float(np.mean(sinks)),
             "footprint_sinkage_mm": sinks, "palm_pitch_deg": pitch,
             "wall_s": time.perf_counter() - t0}
+
+
+def wrist_case(slope: float, value: str) -> dict:
+    """Sinkage at 66 N (slow entry, the campaign's beds and 3 footprints, the turret) with the
+    palm held level by a torsional spring of ``value`` N m/rad on each wrist hinge: the bench's
+    force meter "rigidly linked to the gripper" read literally (no universal joint; 1e4 N m/rad
+    turns the palm by 0.04 deg under 6.6 N m). The palm's final tilt on each footprint, and the
+    same gripper on MuJoCo's rigid floor (its own folding, the ground giving nothing)."""
+    k = float(value)
+    if not k > 0.0:
+        raise ValueError(f"wrist: stiffness must be > 0 N m/rad, got {value!r}")
+    t0 = time.perf_counter()
+    bed = prepare_bed(DEMSettings().bed_spec("toyoura", slope, 9.81))
+    sinks, pitch = [], []
+    for dx in DEMSettings().footprints:
+        try:
+            bench, res = slow_run(bed, slope, dx, wrist_stiffness=k)
+        except SlopeFailure as exc:
+            return {"slope_deg": slope, "error": f"slope failure: {exc}",
+                    "wall_s": time.perf_counter() - t0}
+        sinks.append(1e3 * res.sinkage_m)
+        m = bench.model
+        pitch.append(math.degrees(bench.data.qpos[m.jnt_qposadr[m.joint("wrist_pitch").id]]))
+    rigid = GripperBench(slope, 9.81, ground=RigidFloor())
+    rigid.model.opt.noslip_iterations = NOSLIP_ITERATIONS  # no creep on MuJoCo's soft friction
+    hold_wrist(rigid, k)
+    law = SlowEntry(rigid.law(peak=66.0))
+    rigid_mm = 1e3 * rigid.run_slow(law).sinkage_m
+    return {"slope_deg": slope, "wrist_stiffness_N_m_rad": k, "sinkage_mm": float(np.mean(sinks)),
+            "footprint_sinkage_mm": sinks, "palm_pitch_deg": pitch,
+            "rigid_floor_sinkage_mm": rigid_mm, "wall_s": time.perf_counter() - t0}
 
 
 def forces_case(slope: float, value: str) -> dict:
@@ -639,7 +694,7 @@ def record(path: Path, key: str, case: dict) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--study", choices=("rolling", "rest", "packing", "punch", "strip", "tiltback", "forces", "stability", "finegrain", "steep", "lateral", "pivot"), required=True)
+    ap.add_argument("--study", choices=("rolling", "rest", "packing", "punch", "strip", "tiltback", "forces", "stability", "finegrain", "steep", "lateral", "pivot", "wrist"), required=True)
     ap.add_argument("--values", default=None,
                     help="rolling: mu_r values ('default' = the calibrated one); rest: rest "
                          "times after the tilt, s; punch: widths, mm")
@@ -652,14 +707,16 @@ def main(argv=None) -> int:
                              "packing": "0.65", "punch": "12,24,48", "strip": "16",
                              "tiltback": "25", "forces": "0", "stability": "default",
                              "finegrain": "2.5", "steep": "1,1:free",
-                             "lateral": "1000,10000", "pivot": "30,60,120"}[args.study]
+                             "lateral": "1000,10000", "pivot": "30,60,120",
+                             "wrist": "10000"}[args.study]
     done = json.loads(args.json.read_text()) if args.json.is_file() else {"cases": {}}
     todo = [(v, float(s)) for v in values.split(",") for s in args.slopes.split(",")]
     run = {"rolling": rolling_case, "rest": lambda s, v: rolling_case(s, v, rest=True),
            "packing": packing_case, "punch": punch_case, "strip": strip_case,
            "tiltback": tiltback_case, "forces": forces_case,
            "stability": stability_case, "finegrain": finegrain_case,
-           "steep": steep_case, "lateral": lateral_case, "pivot": pivot_case}[args.study]
+           "steep": steep_case, "lateral": lateral_case, "pivot": pivot_case,
+           "wrist": wrist_case}[args.study]
     cases = done["cases"]
     for value, slope in tqdm(todo, desc=args.study, unit="case"):
         key = f"{args.study}|{value}|{slope}"

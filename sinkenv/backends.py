@@ -64,11 +64,15 @@ class BenchFootstep:
                  speed: float = 0.0) -> Footstep:
         from sinkenv.bench import BenchCase
         from sinkenv.bench_sim import SlopeFailure
+        from sinkenv.constants import PRELOAD
+        from sinkenv.load_law import FastEntry
 
         t0 = time.perf_counter()
+        # the footstep's zero is the 5 N touch-down and its fast rise the bench's 6.4 N/s at
+        # every gravity, as for the bekker backend (the bench scales both with g instead)
         case = BenchCase(slope_deg=slope_deg, entry="fast" if speed >= 0.5 else "slow",
                          gravity=gravity, backend=self.name, soil=self.soil,
-                         peak_load=load, **self.case_kw)
+                         peak_load=load, preload=PRELOAD, rate=FastEntry.rate, **self.case_kw)
         try:
             result = case.run()
         except SlopeFailure:

@@ -19,7 +19,8 @@ from pathlib import Path
 
 from sinkenv.bench_sim import BenchResult, GripperBench, LoadCurve, RigidFloor
 from sinkenv.constants import PIVOT_HEIGHT_MAX, SAND_DEPTH, SANDBOX, gravity_value
-from sinkenv.load_law import FastEntry, SlowEntry, bench_peak_load
+from sinkenv.load_law import (FastEntry, SlowEntry, bench_increment, bench_peak_load,
+                               bench_preload, bench_rate)
 from sinkenv.mjcf_build import MOUNTS
 from sinkenv.reference import bench_sinkage
 from sinkenv.soils import SOILS
@@ -130,7 +131,12 @@ class BenchCase:
     across the axis, so the net load on the palm is the study's load law and the ground
     carries its downslope part (README, "How the load is held"). ``pivot_height`` (m) raises
     the universal joint's centre above the palm centre, through which the load acts (default:
-    the design's, 0; README, "The wrist's pivot")."""
+    the design's, 0; README, "The wrist's pivot").
+
+    The protocol's forces default to the bench's scaled by ``g / 9.81`` (the same robot on
+    another planet): the peak (66 N on Earth), the preload that defines zero sinkage and the
+    slow entry's increments (5 N each on Earth) and the fast entry's rate; ``peak_load``,
+    ``preload`` (N) and ``rate`` (N/s) override them."""
 
     slope_deg: float = 0.0
     entry: str = "fast"
@@ -144,6 +150,7 @@ class BenchCase:
     rft_xi: float | None = None
     mount: str = "turret"
     pivot_height: float | None = None
+    preload: float | None = None
 
     def __post_init__(self) -> None:
         check_range("slope_deg", self.slope_deg, 0.0, 45.0, "deg")
@@ -168,8 +175,14 @@ class BenchCase:
             raise ValueError(f"gravity must be at least {SOIL_GRAVITY_MIN:g} m/s^2 for a sand "
                              f"backend ({self.backend}), got {self.gravity:g}: cohesionless "
                              "sand has no strength without weight")
+        if self.preload is not None:
+            check_range("preload", self.preload, 0.01, 1000.0, "N")
         if self.peak_load is not None:
-            check_range("peak_load", self.peak_load, 5.0, 1000.0, "N")
+            check_range("peak_load", self.peak_load, 0.1, 1000.0, "N")
+        if not self.peak_N > self.preload_N:
+            raise ValueError(f"peak_load must exceed the preload ({self.preload_N:.3g} N"
+                             f"{'' if self.preload is not None else ' at this gravity'}), "
+                             f"got {self.peak_N:.3g} N")
         # checked here, not when the run gets to them (after the DEM bed is prepared)
         if self.rate is not None:
             check_range("rate", self.rate, 0.01, 1e5, "N/s")
@@ -183,6 +196,16 @@ class BenchCase:
             from sinkenv.terramechanics.bekker import warn_outside_fitted
 
             warn_outside_fitted("rft", self.peak_load or 66.0, self.gravity)
+
+    @property
+    def preload_N(self) -> float:
+        """The preload that defines zero sinkage, N (``preload``, or 5 N x g / 9.81)."""
+        return self.preload if self.preload is not None else bench_preload(self.gravity)
+
+    @property
+    def peak_N(self) -> float:
+        """The peak load, N (``peak_load``, or 66 N x g / 9.81)."""
+        return self.peak_load if self.peak_load is not None else bench_peak_load(self.gravity)
 
     def ground(self, progress: bool = False, offset: float = 0.0):
         """The ground model of this case (the DEM bed is prepared through the cache);
@@ -219,17 +242,17 @@ class BenchCase:
         prep = time.perf_counter() - t0
         bench = GripperBench(self.slope_deg, self.gravity, ground=ground, timestep=self.timestep,
                              mount=self.mount, pivot_height=self.pivot_height)
-        peak = self.peak_load if self.peak_load is not None else bench_peak_load(self.gravity)
-        law = bench.law(peak=peak)
+        law = bench.law(peak=self.peak_N, preload=self.preload_N)
         k = self.dem.time_compression if self.backend == "dem" else 1.0
         if self.entry == "fast":
-            entry = FastEntry(law) if self.rate is None else FastEntry(law, rate=self.rate)
+            entry = FastEntry(law, rate=self.rate if self.rate is not None
+                              else bench_rate(self.gravity))
             if self.backend == "dem":
                 entry = replace(entry, preload_max_hold=1.0)
             result = bench.run_fast(entry.compressed(k) if k != 1.0 else entry,
                                     record_dt=0.01 / k)
         else:
-            entry = SlowEntry(law)
+            entry = SlowEntry(law, increment=bench_increment(self.gravity))
             result = bench.run_slow(entry.compressed(k) if k != 1.0 else entry)
         result.soil = self.soil
         result.extras.update(getattr(ground, "summary", dict)())
@@ -247,13 +270,13 @@ class BenchCase:
         from sinkenv.terramechanics.bekker import BekkerModel
 
         t0 = time.perf_counter()
-        model = BekkerModel.calibrated(self.soil)
+        model = replace(BekkerModel.calibrated(self.soil), preload=self.preload_N)
         if model.fails(self.slope_deg):
             raise SlopeFailure(f"slope {self.slope_deg:g} deg is beyond the {self.soil} friction "
                                f"angle ({model.friction_angle_deg:g} deg): the slope fails")
-        peak = self.peak_load if self.peak_load is not None else bench_peak_load(self.gravity)
-        step = 5.0 if self.entry == "slow" else 1.0
-        loads = [5.0 + step * k for k in range(int((peak - 5.0) // step) + 1)]
+        peak, pre = self.peak_N, self.preload_N
+        step = bench_increment(self.gravity) if self.entry == "slow" else 1.0
+        loads = [pre + step * k for k in range(int((peak - pre) / step + 1e-9) + 1)]
         if loads[-1] < peak:
             loads.append(float(peak))
         speed = 0.0 if self.entry == "slow" else 1.0
@@ -264,7 +287,7 @@ class BenchCase:
                            curve=LoadCurve(time_s=[0.0] * len(loads), load_N=loads, sinkage_m=sink),
                            palm_speed_end=0.0, max_limit_violation_rad=0.0,
                            max_limit_violation_m=0.0, wall_s=wall, sim_time_s=0.0, soil=self.soil,
-                           extras={"bekker_n": model.n, "bekker_k_phi": model.k_phi})
+                           extras={"bekker_n": model.n, "bekker_k_phi": model.k_phi, "preload_N": pre})
 
 
 def _mean_result(results: list[BenchResult], offsets) -> BenchResult:

@@ -5,9 +5,9 @@ The ground is pluggable: ``RigidFloor`` uses MuJoCo's own contacts with the floo
 ``mjData.xfrc_applied`` before every MuJoCo step through the same :class:`Ground` interface.
 
 Sinkage is the palm's displacement along the load axis (world z, the ``wrist_slide``
-coordinate) from its position at the 5 N preload, positive downward (bench protocol). On the
-``free`` mount the palm may also move across the load axis; that drift, from the same 5 N
-zero, is reported beside the sinkage (``drift_mm``: world-horizontal, positive uphill).
+coordinate) from its position at the preload (5 N on Earth, scaled by g / 9.81 elsewhere),
+positive downward (bench protocol). On the ``free`` mount the palm may also move across the
+load axis; that drift, from the same zero, is reported beside the sinkage (``drift_mm``: world-horizontal, positive uphill).
 """
 
 from __future__ import annotations
@@ -284,4 +284,4 @@ class GripperBench:
             wall_s=time.perf_counter() - wall, sim_time_s=float(self.data.time),
             mount=self.mount,
             extras={"drift_mm": 1e3 * (self.palm_x - self._x0),
-                    "pivot_height_mm": 1e3 * self.pivot_height})
+                    "pivot_height_mm": 1e3 * self.pivot_height, "preload_N": float(law.preload)})

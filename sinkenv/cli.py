@@ -55,7 +55,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
     dem = _dem_settings(args)
     cases = [BenchCase(slope_deg=s, entry=args.entry, gravity=args.gravity, backend=args.backend,
-                       soil=args.soil, peak_load=args.peak_load, rate=args.rate,
+                       soil=args.soil, peak_load=args.peak_load, preload=args.preload,
+                       rate=args.rate,
                        timestep=args.timestep, dem=dem, mount=args.mount,
                        pivot_height=None if args.pivot_height_mm is None
                        else 1e-3 * args.pivot_height_mm)
@@ -211,7 +212,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--fill-friction", type=float, default=None,
                    help="bed packing knob (default: the calibrated value)")
     b.add_argument("--peak-load", type=float, default=None, help="N (default: 66 N x g/9.81)")
-    b.add_argument("--rate", type=float, default=None, help="fast-entry load rate, N/s")
+    b.add_argument("--preload", type=float, default=None,
+                   help="N, the zero of sinkage (default: 5 N x g/9.81, as the peak scales)")
+    b.add_argument("--rate", type=float, default=None,
+                   help="fast-entry load rate, N/s (default: 6.4 N/s x g/9.81)")
     b.add_argument("--timestep", type=float, default=None, help="MuJoCo time step, s")
     b.add_argument("--mount", choices=["turret", "free"], default="turret",
                    help="palm held on the bench's turret (default), or free across the load axis "

@@ -196,10 +196,36 @@ class SlowEntry:
             quiet=self.quiet / factor)
 
 
+def bench_scale(gravity: str | float = "earth") -> float:
+    """``g / 9.81``: the factor by which every force of the bench protocol scales on another
+    planet, the robot (20 kg) being the same. The study compared its lunar run with "the Earth
+    bench curve whose forces were scaled by 1.62/9.81"; scaling the preload and the slow
+    increments with the peak keeps the two curves the same protocol (the zero of sinkage at the
+    same fraction of the robot's weight, 5/66)."""
+    return gravity_value(gravity) / C.GRAVITY["earth"]
+
+
 def bench_peak_load(gravity: str | float = "earth") -> float:
     """Peak of the bench protocols, N: the study's 66 N scaled by ``g / 9.81``.
 
     The bench rig applied 66 N (the weight of a 20 kg robot on 3 legs, rounded up); on another
     planet the same robot weighs ``g / 9.81`` as much (the study's lunar comparison).
     """
-    return C.BENCH_PEAK_LOAD * gravity_value(gravity) / C.GRAVITY["earth"]
+    return C.BENCH_PEAK_LOAD * bench_scale(gravity)
+
+
+def bench_preload(gravity: str | float = "earth") -> float:
+    """The preload that defines zero sinkage, N: the bench's 5 N scaled by ``g / 9.81``
+    (0.83 N on the Moon), as the Earth curve's forces are scaled in the study's comparison."""
+    return C.PRELOAD * bench_scale(gravity)
+
+
+def bench_increment(gravity: str | float = "earth") -> float:
+    """The slow entry's load increment, N: the bench's 5 N scaled by ``g / 9.81``."""
+    return C.SLOW_INCREMENT * bench_scale(gravity)
+
+
+def bench_rate(gravity: str | float = "earth") -> float:
+    """The fast entry's load rate, N/s: the study's (66 - 5) N in 9.5 s scaled by ``g / 9.81``,
+    so the rise lasts as long on every planet."""
+    return FastEntry.rate * bench_scale(gravity)

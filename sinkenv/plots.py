@@ -103,7 +103,8 @@ def plot_gravity_comparison(cases: list[dict], path: str | Path, title: str = ""
     for c in sorted(cases, key=lambda c: -c["gravity"]):
         peak = c["peak_load_N"]
         ax.plot([f / peak for f in c["curve"]["load_N"]], c["curve"]["sinkage_mm"],
-                label=f"{c.get('soil', '-')}, g = {c['gravity']:g} m/s$^2$ (peak {peak:.1f} N)")
+                label=f"{c.get('soil', '-')}, g = {c['gravity']:g} m/s$^2$ (peak {peak:.1f} N, "
+                      f"zero at {c.get('preload_N', 5.0):.2g} N)")
     ax.set_xlabel("load / peak load (Earth curve: forces x g/9.81)")
     ax.set_ylabel("sinkage from the preload [mm]")
     ax.set_title(title or "Same robot, other gravities")

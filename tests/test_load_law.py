@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from sinkenv.load_law import (FastEntry, LoadLaw, SlowEntry, bench_peak_load, peak_load, step,
+from sinkenv.load_law import (FastEntry, LoadLaw, SlowEntry, bench_increment, bench_peak_load,
+                              bench_preload, bench_rate, peak_load, step,
                               step_derivative)
 
 
@@ -68,6 +69,16 @@ def test_peak_load_is_robot_weight_over_legs_in_stance():
     assert peak_load(20.0, 3, "earth") == pytest.approx(66.0, rel=0.01)  # the study's rounding
     assert peak_load(20.0, 6, "earth") == pytest.approx(20 * 9.81 / 6)
     assert LoadLaw(gripper_mass=0.7).peak == pytest.approx(20 * 9.81 / 3)
+
+
+def test_the_bench_protocol_scales_every_force_with_gravity():
+    k = 1.62 / 9.81
+    assert (bench_preload(), bench_increment(), bench_peak_load()) == (5.0, 5.0, 66.0)
+    assert bench_rate() == pytest.approx(61.0 / 9.5)  # the study's 5 to 66 N in 9.5 s
+    assert bench_preload("moon") == pytest.approx(5.0 * k)
+    assert bench_increment("moon") == pytest.approx(5.0 * k)
+    assert bench_rate("moon") == pytest.approx(61.0 / 9.5 * k)
+    assert bench_preload("mars") / bench_peak_load("mars") == pytest.approx(5.0 / 66.0)
 
 
 def test_moon_gravity_scales_the_full_load():

@@ -71,6 +71,38 @@ def test_same_robot_mass_sinks_the_same_under_any_gravity(bekker):
     assert bekker.depth(20 * 1.62 / 3, 0.0, 1.62) == pytest.approx(bekker.depth(20 * 9.81 / 3, 0.0, 9.81))
 
 
+def test_the_lunar_bench_is_the_earth_bench_with_every_force_scaled_by_g():
+    """The bench scales its preload and increments with its peak (the study's comparison with
+    the Earth curve "whose forces were scaled by 1.62/9.81"), so on a law whose pressure scales
+    with rho g the same robot sinks the same on the Moon, read from the same 5/66 of its weight."""
+    from sinkenv.bench import BenchCase
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OutOfRangeWarning)
+        earth = BenchCase(backend="bekker", entry="slow").run()
+        moon = BenchCase(backend="bekker", entry="slow", gravity="moon").run()
+        moon_fixed_zero = BenchCase(backend="bekker", entry="slow", gravity="moon", preload=5.0).run()
+    k = 1.62 / 9.81
+    assert moon.curve.load_N == pytest.approx([k * f for f in earth.curve.load_N])
+    assert moon.extras["preload_N"] == pytest.approx(5.0 * k)
+    assert moon.sinkage_m == pytest.approx(earth.sinkage_m, rel=1e-9)
+    assert moon_fixed_zero.curve.load_N[0] == 5.0 and moon_fixed_zero.sinkage_m < 0.7 * moon.sinkage_m
+
+
+def test_a_footstep_reads_its_sinkage_from_the_5N_touch_down_at_every_gravity():
+    """The footstep interface (the env's, every backend) keeps its zero at 5 N on every planet,
+    where the bench scales it with g; on the Moon the scaled zero counts more of the travel."""
+    from sinkenv.backends import BenchFootstep
+    from sinkenv.bench import BenchCase
+
+    step = BenchFootstep("rigid").footstep(10.9, 0.0, 1.62, speed=0.0)
+    fixed = BenchCase(backend="rigid", gravity="moon", entry="slow", peak_load=10.9,
+                      preload=5.0).run()
+    scaled = BenchCase(backend="rigid", gravity="moon", entry="slow", peak_load=10.9).run()
+    assert step.sinkage_m == fixed.sinkage_m
+    assert scaled.sinkage_m > 1.2 * step.sinkage_m
+
+
 def test_a_slope_at_the_angle_of_repose_is_a_failure_not_a_sinkage(bekker):
     assert bekker.fails(34.0)
     with pytest.raises(SlopeFailure, match="slope"):
