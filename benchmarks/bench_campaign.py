@@ -6,7 +6,8 @@ Runs (DEM backend, default settings; each finished case saved at once, a rerun r
 - fast entry at 0, 15, 25, 35 deg (slow against fast);
 - regolith under lunar and Martian gravity at 0 deg, slow entry, the same 20 kg robot (every
   force of the protocol x g / 9.81: peak, preload, increments), against the Earth (Toyoura)
-  curve, as the study compared them; and the Moon with its zero at Earth's 5 N;
+  curve, as the study compared them; Toyoura under lunar gravity (the gravity's share of the
+  difference, apart from the soil's);
 - ``free``: slow entry at every slope and fast entry at 0, 15, 25, 35 deg on the free mount
   (the palm free across the load axis: the study's load law as a net force, so the sand
   carries its downslope part), beside the turret's (the bench's) above.
@@ -47,9 +48,8 @@ def plan(groups: set[str]) -> list[tuple[str, BenchCase]]:
     if "gravity" in groups:
         cases += [("gravity/regolith/moon", BenchCase(entry="slow", soil="regolith", gravity="moon")),
                   ("gravity/regolith/mars", BenchCase(entry="slow", soil="regolith", gravity="mars")),
-                  # the zero kept at Earth's 5 N (the campaign's protocol before session 9)
-                  ("gravity/regolith/moon/preload5",
-                   BenchCase(entry="slow", soil="regolith", gravity="moon", preload=5.0))]
+                  # the Earth's sand under the Moon's gravity: the gravity's effect alone
+                  ("gravity/toyoura/moon", BenchCase(entry="slow", soil="toyoura", gravity="moon"))]
     return cases
 
 

@@ -74,8 +74,9 @@ fitted to anything.
 
 ``--study wrist --values 10000 --slopes 0,15,25``: no universal joint at all, the bench's
 "force meter rigidly linked to the gripper" read literally: a torsional spring of ``value``
-N m/rad (and its critical damping) holds each wrist hinge to the level palm; the campaign's
-beds, slow entry, turret, 3 footprints, and the same gripper on the rigid floor. Not fitted.
+N m/rad (``BenchCase(wrist_stiffness=)``, critically damped) holds each wrist hinge to the
+level palm; the campaign's beds, slow entry (``K:fast``: the fast entry), turret, 3
+footprints, and the same gripper on the rigid floor. Not fitted.
 
 ``--study forces``: how the sand carries the gripper at 66 N (the campaign's bed, one
 footprint, ``value`` in mm along x): the sand's total reaction in the bed frame, its angle to
@@ -129,7 +130,6 @@ from sinkenv.dem.engine import DEMEngine, slope_gravity
 from sinkenv.io import write_json_atomic
 from sinkenv.load_law import SlowEntry
 from sinkenv.mjcf_build import MOUNTS
-from sinkenv.model import NOSLIP_ITERATIONS, WRIST_HINGES
 from sinkenv.reference import bench_sinkage
 
 HERE = Path(__file__).resolve().parent
@@ -158,15 +158,11 @@ def swapped_bed(slope: float, rolling_friction: float | None, settings: DEMSetti
 
 
 def slow_run(bed: Bed, slope: float, dx: float = 0.0, mount: str = "turret",
-             lateral_stiffness: float = 0.0, pivot_height: float | None = None,
-             wrist_stiffness: float = 0.0):
+             lateral_stiffness: float = 0.0, pivot_height: float | None = None):
     """The slow entry to 66 N on ``bed`` with the gripper ``dx`` (m) off the box's centre
     along x, at the campaign's time compression, on ``mount`` (and the wrist's pivot
     ``pivot_height`` m above the palm centre); with ``lateral_stiffness`` (N/m, the free
-    mount only) a spring holds each horizontal slide to the turret's axis; with
-    ``wrist_stiffness`` (N m/rad) a torsional spring and its critical damping hold each of the
-    wrist's two hinges to the palm level (the palm's rotational inertia about the pivot taken
-    as the gripper's mass times 0.1 m squared). Returns (the bench
+    mount only) a spring holds each horizontal slide to the turret's axis. Returns (the bench
     in its final state, the result); raises :class:`SlopeFailure` on a bed that failed when
     tilted."""
     import mujoco
@@ -177,21 +173,8 @@ def slow_run(bed: Bed, slope: float, dx: float = 0.0, mount: str = "turret",
         for name in ("wrist_x", "wrist_y"):
             j = mujoco.mj_name2id(bench.model, mujoco.mjtObj.mjOBJ_JOINT, name)
             bench.model.jnt_stiffness[j] = lateral_stiffness  # about qpos_spring 0: the axis
-    if wrist_stiffness:
-        hold_wrist(bench, wrist_stiffness)
     law = SlowEntry(bench.law(peak=66.0)).compressed(DEMSettings().time_compression)
     return bench, bench.run_slow(law)
-
-
-def hold_wrist(bench: GripperBench, stiffness: float) -> None:
-    """A torsional spring of ``stiffness`` (N m/rad) about the level palm on each wrist hinge,
-    critically damped for a rotational inertia of the gripper's mass times (0.1 m)^2."""
-    m = bench.model
-    inertia = bench.gripper_mass * 0.1 ** 2
-    for name in WRIST_HINGES:
-        j = m.joint(name).id
-        m.jnt_stiffness[j] = stiffness  # about qpos_spring 0: the palm level
-        m.dof_damping[m.jnt_dofadr[j]] = 2.0 * math.sqrt(stiffness * inertia)
 
 
 def slow_sinkage_mm(bed: Bed, slope: float, dx: float = 0.0, mount: str = "turret",
@@ -310,7 +293,8 @@ def lateral_case(slope: float, value: str) -> dict:
 
 
 def pivot_options(value: str) -> tuple[float, str]:
-    """``"H"`` or ``"H:fast"``: (the pivot's height above the palm centre in mm, the entry)."""
+    """``"H"`` or ``"H:fast"``: (the number, e.g. the pivot's height above the palm centre in
+    mm or the wrist's stiffness in N m/rad, and the entry)."""
     h, _, entry = value.partition(":")
     entry = entry or "slow"
     if entry not in ("slow", "fast"):
@@ -344,34 +328,32 @@ def pivot_case(slope: float, value: str) -> dict:
 
 
 def wrist_case(slope: float, value: str) -> dict:
-    """Sinkage at 66 N (slow entry, the campaign's beds and 3 footprints, the turret) with the
-    palm held level by a torsional spring of ``value`` N m/rad on each wrist hinge: the bench's
-    force meter "rigidly linked to the gripper" read literally (no universal joint; 1e4 N m/rad
-    turns the palm by 0.04 deg under 6.6 N m). The palm's final tilt on each footprint, and the
-    same gripper on MuJoCo's rigid floor (its own folding, the ground giving nothing)."""
-    k = float(value)
-    if not k > 0.0:
+    """Sinkage at 66 N (slow entry, or fast with ``"K:fast"``; the campaign's beds and 3
+    footprints, the turret) with the palm held level by a torsional spring of ``K`` N m/rad on
+    each wrist hinge: the bench's force meter "rigidly linked to the gripper" read literally
+    (no free universal joint; 1e4 N m/rad turns the palm by 0.04 deg under 6.6 N m). The
+    palm's final tilt on each footprint, and the same gripper on MuJoCo's rigid floor (its own
+    folding, the ground giving nothing)."""
+    k, entry = pivot_options(value)
+    if not k > 0.0:  # 0 would be the free universal joint, the campaign's
         raise ValueError(f"wrist: stiffness must be > 0 N m/rad, got {value!r}")
     t0 = time.perf_counter()
-    bed = prepare_bed(DEMSettings().bed_spec("toyoura", slope, 9.81))
+    case = BenchCase(slope_deg=slope, entry=entry, backend="dem", wrist_stiffness=k)
     sinks, pitch = [], []
-    for dx in DEMSettings().footprints:
+    for dx in case.dem.footprints:
         try:
-            bench, res = slow_run(bed, slope, dx, wrist_stiffness=k)
+            bench, res = case.simulate(offset=dx)
         except SlopeFailure as exc:
             return {"slope_deg": slope, "error": f"slope failure: {exc}",
                     "wall_s": time.perf_counter() - t0}
         sinks.append(1e3 * res.sinkage_m)
         m = bench.model
         pitch.append(math.degrees(bench.data.qpos[m.jnt_qposadr[m.joint("wrist_pitch").id]]))
-    rigid = GripperBench(slope, 9.81, ground=RigidFloor())
-    rigid.model.opt.noslip_iterations = NOSLIP_ITERATIONS  # no creep on MuJoCo's soft friction
-    hold_wrist(rigid, k)
-    law = SlowEntry(rigid.law(peak=66.0))
-    rigid_mm = 1e3 * rigid.run_slow(law).sinkage_m
-    return {"slope_deg": slope, "wrist_stiffness_N_m_rad": k, "sinkage_mm": float(np.mean(sinks)),
-            "footprint_sinkage_mm": sinks, "palm_pitch_deg": pitch,
-            "rigid_floor_sinkage_mm": rigid_mm, "wall_s": time.perf_counter() - t0}
+    rigid = replace(case, backend="rigid").run()
+    return {"slope_deg": slope, "wrist_stiffness_N_m_rad": k, "entry": entry,
+            "sinkage_mm": float(np.mean(sinks)), "footprint_sinkage_mm": sinks,
+            "palm_pitch_deg": pitch, "rigid_floor_sinkage_mm": 1e3 * rigid.sinkage_m,
+            "wall_s": time.perf_counter() - t0}
 
 
 def forces_case(slope: float, value: str) -> dict:

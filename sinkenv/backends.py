@@ -81,14 +81,14 @@ class BenchFootstep:
 
 
 def footstep_model(backend: str = "bekker", soil: str = "toyoura", mount: str = "turret",
-                   pivot_height: float | None = None):
+                   pivot_height: float | None = None, wrist_stiffness: float | None = None):
     """The footstep backend ``backend`` for ``soil`` (cached: one instance per combination).
 
-    ``mount`` and ``pivot_height`` (m) hold the simulated gripper as
-    :class:`sinkenv.bench.BenchCase` does (the turret or a palm free across the load axis; the
-    wrist's universal joint raised above the palm centre); the closed-form ``bekker`` plate has
-    neither."""
-    from sinkenv.constants import PIVOT_HEIGHT_MAX
+    ``mount``, ``pivot_height`` (m) and ``wrist_stiffness`` (N m/rad) hold the simulated
+    gripper as :class:`sinkenv.bench.BenchCase` does (the turret or a palm free across the load
+    axis; the wrist's universal joint raised above the palm centre; a spring holding the palm
+    level); the closed-form ``bekker`` plate has none of them."""
+    from sinkenv.constants import PIVOT_HEIGHT_MAX, WRIST_STIFFNESS_MAX
     from sinkenv.mjcf_build import MOUNTS
     from sinkenv.soils import SOILS
 
@@ -100,14 +100,20 @@ def footstep_model(backend: str = "bekker", soil: str = "toyoura", mount: str = 
         raise ValueError(f"mount must be one of {MOUNTS}, got {mount!r}")
     if pivot_height is not None:
         pivot_height = check_range("pivot_height", pivot_height, 0.0, PIVOT_HEIGHT_MAX, "m")
-    if backend == "bekker" and (mount != "turret" or pivot_height):
-        raise ValueError(f"mount {mount!r} and pivot_height {pivot_height!r} need a simulated "
-                         "gripper (backend rft or dem): the bekker backend is a closed-form plate")
-    return _footstep_model(backend, soil, mount, pivot_height)
+    if wrist_stiffness is not None:
+        wrist_stiffness = check_range("wrist_stiffness", wrist_stiffness, 0.0,
+                                      WRIST_STIFFNESS_MAX, "N m/rad")
+    if backend == "bekker" and (mount != "turret" or pivot_height or wrist_stiffness):
+        raise ValueError(f"mount {mount!r}, pivot_height {pivot_height!r} and wrist_stiffness "
+                         f"{wrist_stiffness!r} need a simulated gripper (backend rft or dem): "
+                         "the bekker backend is a closed-form plate")
+    return _footstep_model(backend, soil, mount, pivot_height, wrist_stiffness)
 
 
 @lru_cache(maxsize=None)
-def _footstep_model(backend: str, soil: str, mount: str, pivot_height: float | None):
+def _footstep_model(backend: str, soil: str, mount: str, pivot_height: float | None,
+                    wrist_stiffness: float | None):
     if backend == "bekker":
         return BekkerFootstep(soil)
-    return BenchFootstep(backend, soil, mount=mount, pivot_height=pivot_height)
+    return BenchFootstep(backend, soil, mount=mount, pivot_height=pivot_height,
+                         wrist_stiffness=wrist_stiffness)

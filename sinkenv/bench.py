@@ -18,7 +18,8 @@ from importlib import resources
 from pathlib import Path
 
 from sinkenv.bench_sim import BenchResult, GripperBench, LoadCurve, RigidFloor
-from sinkenv.constants import PIVOT_HEIGHT_MAX, SAND_DEPTH, SANDBOX, gravity_value
+from sinkenv.constants import (PIVOT_HEIGHT_MAX, SAND_DEPTH, SANDBOX, WRIST_STIFFNESS_MAX,
+                               gravity_value)
 from sinkenv.load_law import (FastEntry, SlowEntry, bench_increment, bench_peak_load,
                                bench_preload, bench_rate)
 from sinkenv.mjcf_build import MOUNTS
@@ -131,7 +132,9 @@ class BenchCase:
     across the axis, so the net load on the palm is the study's load law and the ground
     carries its downslope part (README, "How the load is held"). ``pivot_height`` (m) raises
     the universal joint's centre above the palm centre, through which the load acts (default:
-    the design's, 0; README, "The wrist's pivot").
+    the design's, 0; README, "The wrist's pivot"). ``wrist_stiffness`` (N m/rad) holds the palm
+    level with a torsional spring on each wrist hinge instead of the free universal joint (the
+    bench's force meter "rigidly linked to the gripper"; README, "The wrist held level").
 
     The protocol's forces default to the bench's scaled by ``g / 9.81`` (the same robot on
     another planet): the peak (66 N on Earth), the preload that defines zero sinkage and the
@@ -151,6 +154,7 @@ class BenchCase:
     mount: str = "turret"
     pivot_height: float | None = None
     preload: float | None = None
+    wrist_stiffness: float | None = None
 
     def __post_init__(self) -> None:
         check_range("slope_deg", self.slope_deg, 0.0, 45.0, "deg")
@@ -165,10 +169,14 @@ class BenchCase:
             raise ValueError(f"mount must be one of {MOUNTS}, got {self.mount!r}")
         if self.pivot_height is not None:
             check_range("pivot_height", self.pivot_height, 0.0, PIVOT_HEIGHT_MAX, "m")
-        if self.backend == "bekker" and (self.mount != "turret" or self.pivot_height is not None):
-            raise ValueError(f"mount {self.mount!r} and pivot_height {self.pivot_height!r} need a "
-                             "simulated gripper (backend dem, rft or rigid): the bekker backend "
-                             "is a closed-form plate under a turret")
+        if self.wrist_stiffness is not None:
+            check_range("wrist_stiffness", self.wrist_stiffness, 0.0, WRIST_STIFFNESS_MAX, "N m/rad")
+        if self.backend == "bekker" and (self.mount != "turret" or self.pivot_height is not None
+                                         or self.wrist_stiffness is not None):
+            raise ValueError(f"mount {self.mount!r}, pivot_height {self.pivot_height!r} and "
+                             f"wrist_stiffness {self.wrist_stiffness!r} need a simulated gripper "
+                             "(backend dem, rft or rigid): the bekker backend is a closed-form "
+                             "plate under a turret")
         object.__setattr__(self, "gravity", gravity_value(self.gravity))
         if self.backend != "rigid" and self.gravity < SOIL_GRAVITY_MIN:
             # a cohesionless sand has no strength without weight, and a bed would not settle
@@ -241,7 +249,8 @@ class BenchCase:
         ground = self.ground(progress, offset)
         prep = time.perf_counter() - t0
         bench = GripperBench(self.slope_deg, self.gravity, ground=ground, timestep=self.timestep,
-                             mount=self.mount, pivot_height=self.pivot_height)
+                             mount=self.mount, pivot_height=self.pivot_height,
+                             wrist_stiffness=self.wrist_stiffness)
         law = bench.law(peak=self.peak_N, preload=self.preload_N)
         k = self.dem.time_compression if self.backend == "dem" else 1.0
         if self.entry == "fast":
@@ -319,8 +328,10 @@ def _mean_result(results: list[BenchResult], offsets) -> BenchResult:
 def default_restraint(case: dict) -> bool:
     """Whether a recorded case (a :meth:`BenchResult.as_dict`, or a campaign's failed-case
     record) held the gripper as the defaults do: on the turret, the load acting at the palm
-    centre. Studies of other restraints share the campaign's file and must not stand in for it."""
-    return case.get("mount", "turret") == "turret" and not case.get("pivot_height_mm", 0.0)
+    centre, the universal joint free. Studies of other restraints share the campaign's file and
+    must not stand in for it."""
+    return (case.get("mount", "turret") == "turret" and not case.get("pivot_height_mm", 0.0)
+            and not case.get("wrist_stiffness_N_m_rad", 0.0))
 
 
 def reference_row(result: BenchResult) -> tuple[float | None, float | None]:

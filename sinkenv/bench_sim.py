@@ -109,14 +109,16 @@ class GripperBench:
     def __init__(self, slope_deg: float = 0.0, gravity: str | float = "earth",
                  ground: Ground | None = None, timestep: float | None = None,
                  clearance: float = 0.002, mount: str = "turret",
-                 pivot_height: float | None = None):
+                 pivot_height: float | None = None, wrist_stiffness: float | None = None):
         self.model = bench_model(slope_deg, gravity, timestep, mount=mount,
-                                 pivot_height=pivot_height)
+                                 pivot_height=pivot_height, wrist_stiffness=wrist_stiffness)
         self.mount = mount
         self.data = mujoco.MjData(self.model)
         self.index = GripperIndex.of(self.model)
         #: the universal joint's centre above the palm centre, m (``pivot_height`` or the design's)
         self.pivot_height = float(self.model.jnt_pos[self.model.joint("wrist_pitch").id][2])
+        #: the torsional spring holding the palm level on each wrist hinge, N m/rad (0: free)
+        self.wrist_stiffness = float(self.model.jnt_stiffness[self.model.joint("wrist_pitch").id])
         self.slope_deg = float(slope_deg)
         self.gravity = float(-self.model.opt.gravity[2])
         self.ground = ground if ground is not None else RigidFloor()
@@ -284,4 +286,5 @@ class GripperBench:
             wall_s=time.perf_counter() - wall, sim_time_s=float(self.data.time),
             mount=self.mount,
             extras={"drift_mm": 1e3 * (self.palm_x - self._x0),
-                    "pivot_height_mm": 1e3 * self.pivot_height, "preload_N": float(law.preload)})
+                    "pivot_height_mm": 1e3 * self.pivot_height, "preload_N": float(law.preload),
+                    "wrist_stiffness_N_m_rad": self.wrist_stiffness})

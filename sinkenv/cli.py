@@ -59,7 +59,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
                        rate=args.rate,
                        timestep=args.timestep, dem=dem, mount=args.mount,
                        pivot_height=None if args.pivot_height_mm is None
-                       else 1e-3 * args.pivot_height_mm)
+                       else 1e-3 * args.pivot_height_mm,
+                       wrist_stiffness=args.wrist_stiffness)
              for s in args.slopes]
     results, failed = [], []
     for c in tqdm(cases, desc="bench", unit="case", disable=args.quiet):
@@ -223,6 +224,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--pivot-height-mm", type=float, default=None,
                    help="the wrist's universal joint this far above the palm centre, mm "
                         "(default 0: the load acts at the gripper centre, as in the study's model)")
+    b.add_argument("--wrist-stiffness", type=float, default=None,
+                   help="N m/rad: a torsional spring on each wrist hinge holds the palm level "
+                        "(e.g. 1e4, the force meter 'rigidly linked'; default: the universal "
+                        "joint free)")
     b.add_argument("--json", type=Path, default=None)
     b.add_argument("--plot", type=Path, default=None)
     b.add_argument("--quiet", action="store_true", help="no progress bar")

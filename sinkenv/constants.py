@@ -27,6 +27,9 @@ SLOW_INCREMENT = 5.0
 GRIPPER_DIAMETER = 0.250
 #: highest wrist pivot above the palm centre a run accepts, m (the gripper's diameter)
 PIVOT_HEIGHT_MAX = GRIPPER_DIAMETER
+#: stiffest torsional spring a run accepts on each wrist hinge, N m/rad (1e4 already turns the
+#: palm by 0.04 deg under the 6.6 N m of 66 N at 0.1 m; stiffer needs a shorter MuJoCo step)
+WRIST_STIFFNESS_MAX = 1e5
 #: Height of the palm's underside above the finger tips in the resting pose, m (mjcf/gripper.xml;
 #: checked by tests/test_terramechanics.py). A foot sunk deeper has its palm in the sand.
 PALM_HEIGHT = 0.0424

@@ -17,7 +17,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from sinkenv.constants import PIVOT_HEIGHT_MAX, gravity_value
+from sinkenv.constants import PIVOT_HEIGHT_MAX, WRIST_STIFFNESS_MAX, gravity_value
 from sinkenv.gripper_design import DEFAULT_DESIGN
 from sinkenv.validation import check_range
 
@@ -52,13 +52,16 @@ WRIST_HINGES = ("wrist_roll", "wrist_pitch")
 
 def bench_spec(slope_deg: float = 0.0, gravity: str | float = "earth",
                timestep: float | None = None, mount: str = "turret",
-               pivot_height: float | None = None) -> mujoco.MjSpec:
+               pivot_height: float | None = None,
+               wrist_stiffness: float | None = None) -> mujoco.MjSpec:
     """MjSpec of ``scene_bench.xml`` with the floor tilted and gravity set; ``mount`` (one of
     :data:`sinkenv.mjcf_build.MOUNTS`) holds the palm on the bench's turret (the committed
     ``gripper.xml``) or leaves it free across the load axis (generated). ``pivot_height``
     (m, up to :data:`PIVOT_HEIGHT_MAX`) moves the universal joint's centre up the palm's axis
     from the design's ``wrist_pivot_height``: the load then acts through that point, and the
-    sand's reaction must pass through it (README, "The wrist's pivot")."""
+    sand's reaction must pass through it (README, "The wrist's pivot"). ``wrist_stiffness``
+    (N m/rad) puts a torsional spring on each wrist hinge, holding the palm level: no free
+    universal joint (:func:`bench_model` adds its critical damping)."""
     from sinkenv.mjcf_build import gripper_xml
 
     check_range("slope_deg", slope_deg, 0.0, 60.0, "deg")
@@ -76,7 +79,13 @@ def bench_spec(slope_deg: float = 0.0, gravity: str | float = "earth",
         check_range("pivot_height", pivot_height, 0.0, PIVOT_HEIGHT_MAX, "m")
         for name in WRIST_HINGES:
             spec.joint(name).pos = [0.0, 0.0, float(pivot_height)]
-    if mount != "turret" or spec.joint(WRIST_HINGES[1]).pos[2] > 0.0:  # free, or a raised pivot
+    if wrist_stiffness is not None:
+        check_range("wrist_stiffness", wrist_stiffness, 0.0, WRIST_STIFFNESS_MAX, "N m/rad")
+        for name in WRIST_HINGES:
+            spec.joint(name).stiffness = [float(wrist_stiffness), 0.0, 0.0]  # about springref 0
+    held = any(spec.joint(n).stiffness[0] > 0.0 for n in WRIST_HINGES)
+    if mount != "turret" or spec.joint(WRIST_HINGES[1]).pos[2] > 0.0 or held:
+        # free, a raised pivot, or a held wrist
         # MuJoCo's soft friction lets a contact creep under a sustained tangential load: on the
         # rigid floor a free palm slid 355 mm down a 25-deg slope in one slow entry, and a palm
         # hung 120 mm below its pivot swung 76 mm down a 35-deg one. The noslip pass removes
@@ -94,9 +103,25 @@ def bench_spec(slope_deg: float = 0.0, gravity: str | float = "earth",
 
 def bench_model(slope_deg: float = 0.0, gravity: str | float = "earth",
                 timestep: float | None = None, check_timestep: bool = True,
-                mount: str = "turret", pivot_height: float | None = None) -> mujoco.MjModel:
-    """Compiled rigid-floor bench; refuses a time step too large for the joint springs."""
-    model = bench_spec(slope_deg, gravity, timestep, mount, pivot_height).compile()
+                mount: str = "turret", pivot_height: float | None = None,
+                wrist_stiffness: float | None = None) -> mujoco.MjModel:
+    """Compiled rigid-floor bench; refuses a time step too large for the joint springs. A
+    spring on the wrist (``wrist_stiffness``) gets its critical damping, ``2 sqrt(k I)`` with
+    ``I`` the hinge's own inertia (the mass matrix's diagonal at qpos0), so the held palm
+    does not ring; if it is too stiff for the scene's step and no ``timestep`` was asked for,
+    the step is shortened to 0.9 of the springs' limit (an explicit one is refused)."""
+    model = bench_spec(slope_deg, gravity, timestep, mount, pivot_height,
+                       wrist_stiffness).compile()
+    if wrist_stiffness:
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        M = np.zeros((model.nv, model.nv))
+        mujoco.mj_fullM(model, data, M)
+        for name in WRIST_HINGES:
+            dof = model.jnt_dofadr[model.joint(name).id]
+            model.dof_damping[dof] = 2.0 * math.sqrt(wrist_stiffness * M[dof, dof])
+        if timestep is None:
+            model.opt.timestep = min(model.opt.timestep, 0.9 * max_stable_timestep(model))
     if check_timestep:
         limit = max_stable_timestep(model)
         if model.opt.timestep > limit:

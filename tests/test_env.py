@@ -269,6 +269,8 @@ def test_pickle_round_trip_keeps_settings_and_trajectory():
     (dict(backend="rft", pivot_height_mm=300), r"pivot_height_mm must be in \[0, 250\] mm"),
     (dict(mount="free"), r"mount 'free'.*backend 'rft' or 'dem'"),  # bekker: a plate
     (dict(pivot_height_mm=60), r"pivot_height_mm 60.*backend 'rft' or 'dem'"),
+    (dict(backend="rft", wrist_stiffness=-1), r"wrist_stiffness must be in \[0, 100000\] N m/rad"),
+    (dict(wrist_stiffness=1e4), r"wrist_stiffness 10000.0.*backend 'rft' or 'dem'"),
 ])
 def test_bad_arguments_raise_naming_the_parameter(kw, name):
     with pytest.raises(ValueError, match=name):
@@ -538,13 +540,14 @@ def test_human_mode_needs_a_display():
         GripperSinkageEnv(render_mode="human")
 
 
-def test_mount_and_pivot_reach_the_simulated_gripper_of_every_footstep():
-    env = GripperSinkageEnv(backend="rft", mount="free", pivot_height_mm=30)
+def test_mount_pivot_and_wrist_reach_the_simulated_gripper_of_every_footstep():
+    env = GripperSinkageEnv(backend="rft", mount="free", pivot_height_mm=30, wrist_stiffness=1e3)
     fs = env.unwrapped._footstep("regolith")
     assert fs.name == "rft" and fs.soil == "regolith"
-    assert fs.case_kw == {"mount": "free", "pivot_height": pytest.approx(0.03)}
+    assert fs.case_kw == {"mount": "free", "pivot_height": pytest.approx(0.03),
+                          "wrist_stiffness": 1e3}
     default = GripperSinkageEnv(backend="rft")._footstep("toyoura")
-    assert default.case_kw == {"mount": "turret", "pivot_height": None}
+    assert default.case_kw == {"mount": "turret", "pivot_height": None, "wrist_stiffness": None}
     assert pickle.loads(pickle.dumps(env)).unwrapped.mount == "free"
 
 

@@ -80,23 +80,3 @@ def test_pivot_options_read_the_height_and_the_entry(diag):
 def test_wrist_study_refuses_a_stiffness_that_is_not_positive(diag):
     with pytest.raises(ValueError, match=r"stiffness must be > 0 N m/rad"):
         diag.wrist_case(25.0, "0")
-
-
-def test_a_held_wrist_keeps_the_palm_level_where_the_universal_joint_lets_it_tilt(diag):
-    """The bench's force meter "rigidly linked to the gripper": on a rigid 25-degree slope the
-    palm on the universal joint lies down with the slope; held by the wrist spring it stays
-    level, and the uphill fingers fold instead."""
-    from sinkenv.bench_sim import GripperBench, RigidFloor
-    from sinkenv.load_law import SlowEntry
-
-    tilt, travel = {}, {}
-    for k in (0.0, 1e4):
-        bench = GripperBench(25.0, 9.81, ground=RigidFloor())
-        bench.model.opt.noslip_iterations = diag.NOSLIP_ITERATIONS
-        if k:
-            diag.hold_wrist(bench, k)
-        travel[k] = bench.run_slow(SlowEntry(bench.law(peak=66.0))).sinkage_m
-        m = bench.model
-        tilt[k] = abs(math.degrees(bench.data.qpos[m.jnt_qposadr[m.joint("wrist_pitch").id]]))
-    assert tilt[0.0] > 20.0 and tilt[1e4] < 0.1
-    assert travel[1e4] > 3.0 * travel[0.0]
