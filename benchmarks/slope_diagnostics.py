@@ -158,17 +158,19 @@ def swapped_bed(slope: float, rolling_friction: float | None, settings: DEMSetti
 
 
 def slow_run(bed: Bed, slope: float, dx: float = 0.0, mount: str = "turret",
-             lateral_stiffness: float = 0.0, pivot_height: float | None = None):
+             lateral_stiffness: float = 0.0, pivot_height: float | None = None,
+             wrist_stiffness: float | None = None):
     """The slow entry to 66 N on ``bed`` with the gripper ``dx`` (m) off the box's centre
     along x, at the campaign's time compression, on ``mount`` (and the wrist's pivot
-    ``pivot_height`` m above the palm centre); with ``lateral_stiffness`` (N/m, the free
+    ``pivot_height`` m above the palm centre; with ``wrist_stiffness`` N m/rad holding the palm
+    level); with ``lateral_stiffness`` (N/m, the free
     mount only) a spring holds each horizontal slide to the turret's axis. Returns (the bench
     in its final state, the result); raises :class:`SlopeFailure` on a bed that failed when
     tilted."""
     import mujoco
 
     bench = GripperBench(slope, 9.81, ground=DEMGround(bed, offset=(dx, 0.0)), mount=mount,
-                         pivot_height=pivot_height)
+                         pivot_height=pivot_height, wrist_stiffness=wrist_stiffness)
     if lateral_stiffness:
         for name in ("wrist_x", "wrist_y"):
             j = mujoco.mj_name2id(bench.model, mujoco.mjtObj.mjOBJ_JOINT, name)
@@ -178,17 +180,21 @@ def slow_run(bed: Bed, slope: float, dx: float = 0.0, mount: str = "turret",
 
 
 def slow_sinkage_mm(bed: Bed, slope: float, dx: float = 0.0, mount: str = "turret",
-                    pivot_height: float | None = None) -> float:
+                    pivot_height: float | None = None,
+                    wrist_stiffness: float | None = None) -> float:
     """:func:`slow_run`'s sinkage at 66 N, mm."""
-    return 1e3 * slow_run(bed, slope, dx, mount, pivot_height=pivot_height)[1].sinkage_m
+    return 1e3 * slow_run(bed, slope, dx, mount, pivot_height=pivot_height,
+                          wrist_stiffness=wrist_stiffness)[1].sinkage_m
 
 
 def slow_case_on(bed: Bed, slope: float, out: dict, t0: float, mount: str = "turret",
-                 pivot_height: float | None = None) -> dict:
+                 pivot_height: float | None = None,
+                 wrist_stiffness: float | None = None) -> dict:
     """``out`` plus the central footprint's :func:`slow_sinkage_mm`, or the slope failure as
     the case's error, and the wall time since ``t0``."""
     try:
-        sinkage = slow_sinkage_mm(bed, slope, mount=mount, pivot_height=pivot_height)
+        sinkage = slow_sinkage_mm(bed, slope, mount=mount, pivot_height=pivot_height,
+                                  wrist_stiffness=wrist_stiffness)
     except SlopeFailure as exc:
         return {**out, "error": f"slope failure: {exc}", "wall_s": time.perf_counter() - t0}
     return {**out, "sinkage_mm": sinkage, "wall_s": time.perf_counter() - t0}
@@ -230,33 +236,39 @@ def tiltback_case(slope: float, value: str) -> dict:
 STANDING_SPEED = 5e-3
 
 
-def steep_options(value: str) -> tuple[float, str, float]:
-    """``"1"`` -> (1.0, "turret", 0.0), ``"1:free"`` -> (1.0, "free", 0.0), ``"1:pivot=120"``
-    -> (1.0, "turret", 120.0): the rest time in s, the mount and the wrist pivot's height in mm,
-    checked before a bed is built."""
+def steep_options(value: str) -> tuple[float, str, float, float]:
+    """``"1"`` -> (1.0, "turret", 0.0, 0.0), ``"1:free"`` -> (1.0, "free", 0.0, 0.0),
+    ``"1:pivot=120"`` -> (1.0, "turret", 120.0, 0.0), ``"1:wrist=10000"`` -> (1.0, "turret",
+    0.0, 10000.0): the rest time in s, the mount, the wrist pivot's height in mm and the
+    wrist's spring in N m/rad (0: the universal joint free), checked before a bed is built."""
     rest_s, *opts = value.split(":")
-    mount, pivot = "turret", 0.0
+    mount, pivot, wrist = "turret", 0.0, 0.0
     for opt in opts:
         if opt.startswith("pivot="):
             pivot = float(opt[len("pivot="):])
+        elif opt.startswith("wrist="):
+            wrist = float(opt[len("wrist="):])
         elif opt in MOUNTS:
             mount = opt
         else:
-            raise ValueError(f"steep: mount must be one of {MOUNTS} (or pivot=H mm), got {opt!r}")
-    return float(rest_s), mount, pivot
+            raise ValueError(f"steep: mount must be one of {MOUNTS} (or pivot=H mm, wrist=K "
+                             f"N m/rad), got {opt!r}")
+    return float(rest_s), mount, pivot, wrist
 
 
 def steep_case(slope: float, value: str) -> dict:
     """Slow-entry sinkage at 66 N, central footprint, on the campaign's fill tilted to
-    ``slope`` and rested ``value`` s (``"1"``, ``"1:free"`` or ``"1:pivot=120"``, see
+    ``slope`` and rested ``value`` s (``"1"``, ``"1:free"``, ``"1:pivot=120"`` or
+    ``"1:wrist=10000"``, see
     :func:`steep_options`), taken as standing if its grains have stopped
     (:data:`STANDING_SPEED`) whatever the surface's run-out."""
-    rest_s, mount, pivot_mm = steep_options(value)
+    rest_s, mount, pivot_mm, wrist = steep_options(value)
     t0 = time.perf_counter()
     bed = swapped_bed(slope, None, DEMSettings(), rest_time=rest_s)
     v99 = float(np.quantile(np.linalg.norm(bed.vel, axis=1), 0.99))
     standing = v99 < STANDING_SPEED
     out = {"slope_deg": slope, "rest_time_s": rest_s, "mount": mount, "pivot_height_mm": pivot_mm,
+           "wrist_stiffness_N_m_rad": wrist,
            "runout_diameters": bed.info["runout_diameters"],
            "failed_by_runout": bed.info["slope_failed"], "speed_p99_mm_s": 1e3 * v99,
            "standing": standing, "packing_bulk": bed.info["packing_bulk"]}
@@ -265,7 +277,8 @@ def steep_case(slope: float, value: str) -> dict:
                                 f"(99th-percentile speed {1e3 * v99:.2g} mm/s)",
                 "wall_s": time.perf_counter() - t0}
     bed.info["slope_failed"] = False  # it slipped, then stood: a slope the gripper can load
-    return slow_case_on(bed, slope, out, t0, mount=mount, pivot_height=1e-3 * pivot_mm or None)
+    return slow_case_on(bed, slope, out, t0, mount=mount, pivot_height=1e-3 * pivot_mm or None,
+                        wrist_stiffness=wrist or None)
 
 
 def lateral_case(slope: float, value: str) -> dict:
@@ -651,6 +664,10 @@ def summary_rows(diag: dict) -> list[tuple[str, float, str]]:
                                   key=lambda kv: float(kv[0])):
         rows.append((f"wrist pivot {float(val):g} mm above the palm centre (3 footprints)", r,
                      "sinkage"))
+    for val, (slope, r) in ratios(diag, "wrist", "sinkage_mm").items():
+        if pivot_options(val)[1] == "slow":
+            rows.append((f"palm held level, wrist spring {float(pivot_options(val)[0]):g} N m/rad "
+                         "(3 footprints)", r, "sinkage"))
     for val, (slope, r) in ratios(diag, "finegrain", "sinkage_mm").items():
         rows.append((f"grain radius {val} mm, the campaign's law and fill", r, "sinkage"))
     for val, (slope, r) in ratios(diag, "packing", "sinkage_mm").items():
@@ -727,7 +744,7 @@ def main(argv=None) -> int:
                                 "alone\n(sinkage rows without '3 footprints': the central "
                                 "footprint only)")
         print(f"plot: {args.plot}")
-        if args.study == "pivot":
+        if args.study in ("pivot", "wrist"):
             path = args.plot.with_name("sinkage_vs_slope_pivot.png")
             plot_pivot(cases, path)
             print(f"plot: {path}")
@@ -735,18 +752,19 @@ def main(argv=None) -> int:
 
 
 def plot_pivot(cases: dict, path: Path) -> Path:
-    """Sinkage against slope for every pivot height run, beside the campaign's turret (the
-    pivot at the palm centre) and the bench."""
+    """Sinkage against slope for every pivot height and wrist spring run, beside the
+    campaign's turret (the free universal joint at the palm centre) and the bench."""
     from sinkenv.plots import plot_sinkage_vs_slope
 
     campaign = json.loads((HERE / "results" / "bench_campaign.json").read_text())["cases"]
     rows = [c for c in campaign.values() if "sinkage_mm" in c and bench_default(c)]
     for name, c in cases.items():
-        if name.startswith("pivot|") and "sinkage_mm" in c:
+        if name.startswith(("pivot|", "wrist|")) and "sinkage_mm" in c:
             rows.append({"backend": "dem", "soil": "toyoura", "gravity": 9.81, "entry": "slow",
                          "mount": "turret", **c})
     return plot_sinkage_vs_slope(rows, path, title="DEM on the turret: the wrist's pivot "
-                                 "height (3 footprints each)", failed_slopes=[35.0])
+                                 "height, or the palm held level\n(3 footprints each)",
+                                 failed_slopes=[35.0])
 
 
 if __name__ == "__main__":

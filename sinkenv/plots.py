@@ -67,19 +67,22 @@ def plot_heap_profile(results: list, path: str | Path, target_deg: float | None 
 def plot_sinkage_vs_slope(cases: list[dict], path: str | Path, title: str = "",
                           failed_slopes: list[float] = ()) -> Path:
     """Sinkage at the peak against slope, one line per (backend, entry, soil, gravity, mount,
-    wrist pivot height), with the bench; slopes whose bed failed are marked on the axis."""
-    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    wrist pivot height, wrist spring), with the bench; slopes whose bed failed are marked on
+    the axis."""
+    fig, ax = plt.subplots(figsize=(10.5, 4.6), constrained_layout=True)
     groups: dict[tuple, list[dict]] = {}
     for c in cases:
         groups.setdefault((c["backend"], c["entry"], c.get("soil", "-"), round(c["gravity"], 2),
-                           c.get("mount", "turret"), c.get("pivot_height_mm", 0.0)),
+                           c.get("mount", "turret"), c.get("pivot_height_mm", 0.0),
+                           c.get("wrist_stiffness_N_m_rad", 0.0)),
                           []).append(c)
-    for (backend, entry, soil, g, mount, pivot), cs in sorted(groups.items()):
+    for (backend, entry, soil, g, mount, pivot, wrist), cs in sorted(groups.items()):
         cs = sorted(cs, key=lambda c: c["slope_deg"])
-        style = "^--" if mount != "turret" else ("D:" if pivot else "s-")
+        style = "^--" if mount != "turret" else ("v-." if wrist else ("D:" if pivot else "s-"))
         ax.plot([c["slope_deg"] for c in cs], [c["sinkage_mm"] for c in cs], style,
                 label=f"{backend}, {entry} entry, {soil}, g = {g:g}, {mount} mount"
-                      + (f", pivot {pivot:g} mm up" if pivot else ""))
+                      + (f", pivot {pivot:g} mm up" if pivot else "")
+                      + (f", palm held level ({wrist:g} N m/rad)" if wrist else ""))
     ref = bench_sinkage()
     ax.plot(list(ref), [1e3 * v for v in ref.values()], "ko", ms=8, mfc="none", mew=2,
             label="bench (measured, slow entry)")
@@ -91,7 +94,7 @@ def plot_sinkage_vs_slope(cases: list[dict], path: str | Path, title: str = "",
     ax.set_ylabel("sinkage at 66 N [mm]")
     ax.set_title(title or "Sinkage against slope")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside: no data hidden
     return _save(fig, path)
 
 

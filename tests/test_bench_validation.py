@@ -5,6 +5,8 @@ by CI with ``python -m pytest -m bench``. 0 degrees is the calibration point (th
 was fitted to it); 25 degrees is a prediction.
 """
 
+from functools import lru_cache
+
 import pytest
 
 from sinkenv.bench import BenchCase
@@ -28,10 +30,29 @@ KNOWN_MISSES = {
     pytest.param(s, marks=pytest.mark.xfail(reason=KNOWN_MISSES[s], strict=True))
     for s in (0.0, 25.0)])
 def test_slow_entry_sinkage_at_66N_is_within_10_percent_of_the_bench(slope):
-    result = BenchCase(slope_deg=slope, entry="slow", backend="dem").run()
+    result = _slow(slope)
     ref = bench_sinkage()[slope]
     assert result.sinkage_m == pytest.approx(ref, rel=TOLERANCE), (
         f"{slope} deg: {1e3 * result.sinkage_m:.2f} mm against the bench's {1e3 * ref:.2f} mm")
+
+
+@lru_cache(maxsize=None)
+def _slow(slope: float, wrist_stiffness: float | None = None):
+    """The slow-entry DEM case at the defaults (one run per module, shared by the tests)."""
+    return BenchCase(slope_deg=slope, entry="slow", backend="dem",
+                     wrist_stiffness=wrist_stiffness).run()
+
+
+def test_the_bench_lies_between_the_free_universal_joint_and_the_palm_held_level_at_25_deg():
+    """README, "The wrist held level": the study's wrist (free at the palm centre) lets the palm
+    lie down on the slope and sinks well short of the bench; the palm held level (the force
+    meter "rigidly linked to the gripper") sinks past it. Measured after the misses were
+    known: a check that the bracket stays, not a prediction."""
+    ref = bench_sinkage()[25.0]
+    free, held = _slow(25.0).sinkage_m, _slow(25.0, 1e4).sinkage_m
+    assert free < ref < held, (f"25 deg: free joint {1e3 * free:.2f} mm, palm held level "
+                               f"{1e3 * held:.2f} mm, bench {1e3 * ref:.2f} mm")
+    assert held < 1.3 * ref  # +13 % measured
 
 
 #: the free palm (the study's load law as the net force on it; README, "How the load is held"):

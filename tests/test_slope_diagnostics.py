@@ -48,10 +48,11 @@ def test_ratios_pair_each_slope_with_the_same_values_flat_case(diag):
     assert diag.ratios(cases, "strip", "pressure_Pa") == {"16": (25.0, 0.8)}
 
 
-def test_steep_options_read_the_rest_time_the_mount_and_the_pivot(diag):
-    assert diag.steep_options("1") == (1.0, "turret", 0.0)
-    assert diag.steep_options("0.8:free") == (0.8, "free", 0.0)
-    assert diag.steep_options("1:pivot=120") == (1.0, "turret", 120.0)
+def test_steep_options_read_the_rest_time_the_mount_the_pivot_and_the_wrist(diag):
+    assert diag.steep_options("1") == (1.0, "turret", 0.0, 0.0)
+    assert diag.steep_options("0.8:free") == (0.8, "free", 0.0, 0.0)
+    assert diag.steep_options("1:pivot=120") == (1.0, "turret", 120.0, 0.0)
+    assert diag.steep_options("1:wrist=10000") == (1.0, "turret", 0.0, 1e4)
     with pytest.raises(ValueError, match="mount must be one of"):
         diag.steep_options("1:gantry")
 
