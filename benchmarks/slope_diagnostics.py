@@ -119,7 +119,7 @@ import numpy as np
 from tqdm import tqdm
 
 from sinkenv.bench import BenchCase, DEMSettings, default_restraint
-from sinkenv.bench_sim import GripperBench, RigidFloor, SlopeFailure
+from sinkenv.bench_sim import GripperBench, SlopeFailure
 from sinkenv.beds import Bed, BedSpec, _locked, prepare_bed, tilt_and_rest
 from sinkenv.coupling.dem_ground import MAX_OVERLAP_RATIO, DEMGround
 from sinkenv.coupling.geom_contacts import GeomContacts

@@ -2,7 +2,6 @@
 and how the 25-degree / flat ratios are formed from the recorded cases."""
 
 import importlib.util
-import math
 import sys
 from pathlib import Path
 
