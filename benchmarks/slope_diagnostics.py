@@ -163,10 +163,9 @@ def slow_run(bed: Bed, slope: float, dx: float = 0.0, mount: str = "turret",
     """The slow entry to 66 N on ``bed`` with the gripper ``dx`` (m) off the box's centre
     along x, at the campaign's time compression, on ``mount`` (and the wrist's pivot
     ``pivot_height`` m above the palm centre; with ``wrist_stiffness`` N m/rad holding the palm
-    level); with ``lateral_stiffness`` (N/m, the free
-    mount only) a spring holds each horizontal slide to the turret's axis. Returns (the bench
-    in its final state, the result); raises :class:`SlopeFailure` on a bed that failed when
-    tilted."""
+    level); with ``lateral_stiffness`` (N/m, the free mount only) a spring holds each
+    horizontal slide to the turret's axis. Returns (the bench in its final state, the result);
+    raises :class:`SlopeFailure` on a bed that failed when tilted."""
     import mujoco
 
     bench = GripperBench(slope, 9.81, ground=DEMGround(bed, offset=(dx, 0.0)), mount=mount,
@@ -315,6 +314,18 @@ def pivot_options(value: str) -> tuple[float, str]:
     return float(h), entry
 
 
+def footprint_tilts(case: BenchCase) -> tuple[list[float], list[float]]:
+    """``case`` on each of its footprints: (the sinkages in mm, the palm's final tilt about
+    the slope's axis in deg); a bed that failed when tilted raises :class:`SlopeFailure`."""
+    sinks, pitch = [], []
+    for dx in case.dem.footprints:
+        bench, res = case.simulate(offset=dx)
+        sinks.append(1e3 * res.sinkage_m)
+        m = bench.model
+        pitch.append(math.degrees(bench.data.qpos[m.jnt_qposadr[m.joint("wrist_pitch").id]]))
+    return sinks, pitch
+
+
 def pivot_case(slope: float, value: str) -> dict:
     """Sinkage at 66 N (slow entry, or fast with ``"H:fast"``), the campaign's beds and 3
     footprints, on the turret, with the universal joint's centre H mm above the palm centre
@@ -324,16 +335,11 @@ def pivot_case(slope: float, value: str) -> dict:
     t0 = time.perf_counter()
     case = BenchCase(slope_deg=slope, entry=entry, backend="dem", dem=DEMSettings(),
                      pivot_height=1e-3 * h)
-    sinks, pitch = [], []
-    for dx in case.dem.footprints:
-        try:
-            bench, res = case.simulate(offset=dx)
-        except SlopeFailure as exc:
-            return {"slope_deg": slope, "error": f"slope failure: {exc}",
-                    "wall_s": time.perf_counter() - t0}
-        sinks.append(1e3 * res.sinkage_m)
-        m = bench.model
-        pitch.append(math.degrees(bench.data.qpos[m.jnt_qposadr[m.joint("wrist_pitch").id]]))
+    try:
+        sinks, pitch = footprint_tilts(case)
+    except SlopeFailure as exc:
+        return {"slope_deg": slope, "error": f"slope failure: {exc}",
+                "wall_s": time.perf_counter() - t0}
     return {"slope_deg": slope, "pivot_height_mm": h, "entry": entry,
             "sinkage_mm": float(np.mean(sinks)),
             "footprint_sinkage_mm": sinks, "palm_pitch_deg": pitch,
@@ -344,7 +350,7 @@ def wrist_case(slope: float, value: str) -> dict:
     """Sinkage at 66 N (slow entry, or fast with ``"K:fast"``; the campaign's beds and 3
     footprints, the turret) with the palm held level by a torsional spring of ``K`` N m/rad on
     each wrist hinge: the bench's force meter "rigidly linked to the gripper" read literally
-    (no free universal joint; 1e4 N m/rad turns the palm by 0.04 deg under 6.6 N m). The
+    (no free universal joint; 1e4 N m/rad turns the palm by at most 0.04 deg under 6.6 N m). The
     palm's final tilt on each footprint, and the same gripper on MuJoCo's rigid floor (its own
     folding, the ground giving nothing)."""
     k, entry = pivot_options(value)
@@ -352,16 +358,11 @@ def wrist_case(slope: float, value: str) -> dict:
         raise ValueError(f"wrist: stiffness must be > 0 N m/rad, got {value!r}")
     t0 = time.perf_counter()
     case = BenchCase(slope_deg=slope, entry=entry, backend="dem", wrist_stiffness=k)
-    sinks, pitch = [], []
-    for dx in case.dem.footprints:
-        try:
-            bench, res = case.simulate(offset=dx)
-        except SlopeFailure as exc:
-            return {"slope_deg": slope, "error": f"slope failure: {exc}",
-                    "wall_s": time.perf_counter() - t0}
-        sinks.append(1e3 * res.sinkage_m)
-        m = bench.model
-        pitch.append(math.degrees(bench.data.qpos[m.jnt_qposadr[m.joint("wrist_pitch").id]]))
+    try:
+        sinks, pitch = footprint_tilts(case)
+    except SlopeFailure as exc:
+        return {"slope_deg": slope, "error": f"slope failure: {exc}",
+                "wall_s": time.perf_counter() - t0}
     rigid = replace(case, backend="rigid").run()
     return {"slope_deg": slope, "wrist_stiffness_N_m_rad": k, "entry": entry,
             "sinkage_mm": float(np.mean(sinks)), "footprint_sinkage_mm": sinks,
@@ -665,9 +666,10 @@ def summary_rows(diag: dict) -> list[tuple[str, float, str]]:
         rows.append((f"wrist pivot {float(val):g} mm above the palm centre (3 footprints)", r,
                      "sinkage"))
     for val, (slope, r) in ratios(diag, "wrist", "sinkage_mm").items():
-        if pivot_options(val)[1] == "slow":
-            rows.append((f"palm held level, wrist spring {float(pivot_options(val)[0]):g} N m/rad "
-                         "(3 footprints)", r, "sinkage"))
+        k, entry = pivot_options(val)
+        if entry == "slow":
+            rows.append((f"palm held level, wrist spring {k:g} N m/rad (3 footprints)", r,
+                         "sinkage"))
     for val, (slope, r) in ratios(diag, "finegrain", "sinkage_mm").items():
         rows.append((f"grain radius {val} mm, the campaign's law and fill", r, "sinkage"))
     for val, (slope, r) in ratios(diag, "packing", "sinkage_mm").items():

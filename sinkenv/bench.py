@@ -170,7 +170,8 @@ class BenchCase:
         if self.pivot_height is not None:
             check_range("pivot_height", self.pivot_height, 0.0, PIVOT_HEIGHT_MAX, "m")
         if self.wrist_stiffness is not None:
-            check_range("wrist_stiffness", self.wrist_stiffness, 0.0, WRIST_STIFFNESS_MAX, "N m/rad")
+            check_range("wrist_stiffness", self.wrist_stiffness, 0.0, WRIST_STIFFNESS_MAX,
+                        "N m/rad")
         if self.backend == "bekker" and (self.mount != "turret" or self.pivot_height is not None
                                          or self.wrist_stiffness is not None):
             raise ValueError(f"mount {self.mount!r}, pivot_height {self.pivot_height!r} and "
@@ -296,7 +297,8 @@ class BenchCase:
                            curve=LoadCurve(time_s=[0.0] * len(loads), load_N=loads, sinkage_m=sink),
                            palm_speed_end=0.0, max_limit_violation_rad=0.0,
                            max_limit_violation_m=0.0, wall_s=wall, sim_time_s=0.0, soil=self.soil,
-                           extras={"bekker_n": model.n, "bekker_k_phi": model.k_phi, "preload_N": pre})
+                           extras={"bekker_n": model.n, "bekker_k_phi": model.k_phi,
+                                   "preload_N": pre})
 
 
 def _mean_result(results: list[BenchResult], offsets) -> BenchResult:

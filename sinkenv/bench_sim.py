@@ -7,7 +7,8 @@ The ground is pluggable: ``RigidFloor`` uses MuJoCo's own contacts with the floo
 Sinkage is the palm's displacement along the load axis (world z, the ``wrist_slide``
 coordinate) from its position at the preload (5 N on Earth, scaled by g / 9.81 elsewhere),
 positive downward (bench protocol). On the ``free`` mount the palm may also move across the
-load axis; that drift, from the same zero, is reported beside the sinkage (``drift_mm``: world-horizontal, positive uphill).
+load axis; that drift, from the same zero, is reported beside the sinkage (``drift_mm``:
+world-horizontal, positive uphill).
 """
 
 from __future__ import annotations

@@ -112,23 +112,30 @@ def bench_model(slope_deg: float = 0.0, gravity: str | float = "earth",
     the step is shortened to 0.9 of the springs' limit (an explicit one is refused)."""
     model = bench_spec(slope_deg, gravity, timestep, mount, pivot_height,
                        wrist_stiffness).compile()
+    auto_step = bool(wrist_stiffness) and timestep is None
     if wrist_stiffness:
-        data = mujoco.MjData(model)
-        mujoco.mj_forward(model, data)
-        M = np.zeros((model.nv, model.nv))
-        mujoco.mj_fullM(model, data, M)
+        M = mass_matrix(model)
         for name in WRIST_HINGES:
             dof = model.jnt_dofadr[model.joint(name).id]
             model.dof_damping[dof] = 2.0 * math.sqrt(wrist_stiffness * M[dof, dof])
-        if timestep is None:
-            model.opt.timestep = min(model.opt.timestep, 0.9 * max_stable_timestep(model))
-    if check_timestep:
-        limit = max_stable_timestep(model)
-        if model.opt.timestep > limit:
+    if check_timestep or auto_step:
+        limit = max_stable_timestep(model)  # damping does not change it
+        if auto_step:
+            model.opt.timestep = min(model.opt.timestep, 0.9 * limit)
+        if check_timestep and model.opt.timestep > limit:
             raise ModelError(
                 f"timestep {model.opt.timestep:g} s is too large for the joint springs: "
                 f"must be <= {limit:.3g} s (2/omega_max of the finger chain)")
     return model
+
+
+def mass_matrix(model: mujoco.MjModel) -> np.ndarray:
+    """The joint-space mass matrix at ``qpos0``, dense ``(nv, nv)``."""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    M = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, M)
+    return M
 
 
 def max_stable_timestep(model: mujoco.MjModel) -> float:
@@ -138,10 +145,7 @@ def max_stable_timestep(model: mujoco.MjModel) -> float:
     ``implicitfast``), so the step must resolve the fastest mode of ``M^-1 K`` at ``qpos0``
     (semi-implicit Euler on ``x'' = -omega^2 x`` is stable for ``dt < 2 / omega``).
     """
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    M = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, data, M)
+    M = mass_matrix(model)
     K = np.zeros(model.nv)
     for j in range(model.njnt):
         if int(model.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
