@@ -29,7 +29,7 @@ from tqdm import tqdm
 
 from sinkenv.bench import BenchCase, format_table
 from sinkenv.bench_sim import SlopeFailure
-from sinkenv.io import write_json_atomic
+from sinkenv.io import update_json_locked
 
 HERE = Path(__file__).resolve().parent
 
@@ -57,11 +57,19 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=HERE / "results")
     ap.add_argument("--only", default="slow,fast,gravity,free")
+    ap.add_argument("--slopes", default=None,
+                    help="only these slopes (comma-separated, deg): split a campaign over two "
+                         "processes (each NUMBA_NUM_THREADS=1), both writing one file safely")
+    ap.add_argument("--report-only", action="store_true", help="tables and figures only")
     args = ap.parse_args(argv)
     path = args.out / "bench_campaign.json"
     done = json.loads(path.read_text()) if path.is_file() else {"cases": {}}
     todo = plan(set(args.only.split(",")))
-    for key, case in tqdm(todo, desc="campaign", unit="case"):
+    if args.slopes is not None:
+        keep = {float(s) for s in args.slopes.split(",")}
+        todo = [(k, c) for k, c in todo if c.slope_deg in keep]
+    for key, case in tqdm([] if args.report_only else todo, desc="campaign", unit="case"):
+        done = json.loads(path.read_text()) if path.is_file() else {"cases": {}}
         if key in done["cases"]:
             continue
         t0 = time.perf_counter()
@@ -74,8 +82,7 @@ def main(argv=None) -> int:
             d = {"slope_deg": case.slope_deg, "entry": case.entry, "mount": case.mount,
                  "error": f"{type(exc).__name__}: {exc}"}
         d["total_wall_s"] = time.perf_counter() - t0
-        done["cases"][key] = d
-        write_json_atomic(path, done)
+        done = update_json_locked(path, lambda t: t.setdefault("cases", {}).__setitem__(key, d))
         tqdm.write(f"{key}: {d.get('sinkage_mm', d.get('error'))}")
     report(done["cases"], args.out)
     return 0
@@ -85,7 +92,12 @@ def report(cases: dict, out: Path) -> None:
     from sinkenv.bench_sim import BenchResult, LoadCurve
     from sinkenv.plots import plot_gravity_comparison, plot_load_sinkage, plot_sinkage_vs_slope
 
-    ok = {k: c for k, c in cases.items() if "sinkage_mm" in c}
+    from sinkenv.restraint import is_default_restraint
+
+    # the campaign's defaults (the bench as built); older records of the study's wrist are
+    # kept in bench_campaign_universal.json
+    ok = {k: c for k, c in cases.items() if "sinkage_mm" in c
+          and (is_default_restraint(c) or k.startswith("free/"))}
     rows = []
     for c in ok.values():
         curve = LoadCurve(load_N=c["curve"]["load_N"],
@@ -94,7 +106,9 @@ def report(cases: dict, out: Path) -> None:
                                 c["peak_load_N"], 1e-3 * c["sinkage_mm"], curve, 0.0, 0.0, 0.0,
                                 c["wall_s"], c["sim_time_s"], soil=c["soil"],
                                 mount=c.get("mount", "turret"),
-                                extras={"drift_mm": c.get("drift_mm", 0.0)}))
+                                extras={"drift_mm": c.get("drift_mm", 0.0),
+                                        **{k: c[k] for k in ("sinkage_ci_mm", "n_beds",
+                                                              "footprints_per_bed") if k in c}}))
     print(format_table(rows))
     slow = [c for k, c in ok.items() if k.startswith("slow/")]
     fast = [c for k, c in ok.items() if k.startswith("fast/")]

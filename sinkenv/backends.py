@@ -62,7 +62,7 @@ class BenchFootstep:
 
     def footstep(self, load: float, slope_deg: float, gravity: float = 9.81,
                  speed: float = 0.0) -> Footstep:
-        from sinkenv.bench import BenchCase
+        from sinkenv.bench import BenchCase, DEMSettings
         from sinkenv.bench_sim import SlopeFailure
         from sinkenv.constants import PRELOAD
         from sinkenv.load_law import FastEntry
@@ -70,9 +70,12 @@ class BenchFootstep:
         t0 = time.perf_counter()
         # the footstep's zero is the 5 N touch-down and its fast rise the bench's 6.4 N/s at
         # every gravity, as for the bekker backend (the bench scales both with g instead)
+        # one bed (the ensemble's first) and its footprints: a footstep is one sample of the
+        # sand, not a bench figure (those carry their CI over beds)
         case = BenchCase(slope_deg=slope_deg, entry="fast" if speed >= 0.5 else "slow",
                          gravity=gravity, backend=self.name, soil=self.soil,
-                         peak_load=load, preload=PRELOAD, rate=FastEntry.rate, **self.case_kw)
+                         peak_load=load, preload=PRELOAD, rate=FastEntry.rate,
+                         dem=DEMSettings(seeds=(DEMSettings().seed,)), **self.case_kw)
         try:
             result = case.run()
         except SlopeFailure:
@@ -81,39 +84,30 @@ class BenchFootstep:
 
 
 def footstep_model(backend: str = "bekker", soil: str = "toyoura", mount: str = "turret",
-                   pivot_height: float | None = None, wrist_stiffness: float | None = None):
+                   pivot_height: float | None = None, wrist_stiffness: float | None = None,
+                   wrist: str = "rigid"):
     """The footstep backend ``backend`` for ``soil`` (cached: one instance per combination).
 
-    ``mount``, ``pivot_height`` (m) and ``wrist_stiffness`` (N m/rad) hold the simulated
-    gripper as :class:`sinkenv.bench.BenchCase` does (the turret or a palm free across the load
-    axis; the wrist's universal joint raised above the palm centre; a spring holding the palm
-    level); the closed-form ``bekker`` plate has none of them."""
-    from sinkenv.constants import PIVOT_HEIGHT_MAX, WRIST_STIFFNESS_MAX
-    from sinkenv.mjcf_build import MOUNTS
+    ``mount``, ``wrist``, ``pivot_height`` (m) and ``wrist_stiffness`` (N m/rad) hold the
+    simulated gripper as :class:`sinkenv.bench.BenchCase` does (:mod:`sinkenv.restraint`; the
+    default is the bench as built: the turret, the palm welded to it); the closed-form
+    ``bekker`` plate takes the defaults only."""
+    from sinkenv.restraint import check_restraint
     from sinkenv.soils import SOILS
 
     if not isinstance(backend, str) or backend not in FOOTSTEP_BACKENDS:
         raise ValueError(f"backend must be one of {FOOTSTEP_BACKENDS}, got {backend!r}")
     if not isinstance(soil, str) or soil not in SOILS:
         raise ValueError(f"soil must be one of {SOILS}, got {soil!r}")
-    if not isinstance(mount, str) or mount not in MOUNTS:
-        raise ValueError(f"mount must be one of {MOUNTS}, got {mount!r}")
-    if pivot_height is not None:
-        pivot_height = check_range("pivot_height", pivot_height, 0.0, PIVOT_HEIGHT_MAX, "m")
-    if wrist_stiffness is not None:
-        wrist_stiffness = check_range("wrist_stiffness", wrist_stiffness, 0.0,
-                                      WRIST_STIFFNESS_MAX, "N m/rad")
-    if backend == "bekker" and (mount != "turret" or pivot_height or wrist_stiffness):
-        raise ValueError(f"mount {mount!r}, pivot_height {pivot_height!r} and wrist_stiffness "
-                         f"{wrist_stiffness!r} need a simulated gripper (backend rft or dem): "
-                         "the bekker backend is a closed-form plate")
-    return _footstep_model(backend, soil, mount, pivot_height, wrist_stiffness)
+    pivot_height, wrist_stiffness = check_restraint(backend, mount, wrist, pivot_height,
+                                                    wrist_stiffness)
+    return _footstep_model(backend, soil, mount, pivot_height, wrist_stiffness, wrist)
 
 
 @lru_cache(maxsize=None)
 def _footstep_model(backend: str, soil: str, mount: str, pivot_height: float | None,
-                    wrist_stiffness: float | None):
+                    wrist_stiffness: float | None, wrist: str):
     if backend == "bekker":
         return BekkerFootstep(soil)
     return BenchFootstep(backend, soil, mount=mount, pivot_height=pivot_height,
-                         wrist_stiffness=wrist_stiffness)
+                         wrist_stiffness=wrist_stiffness, wrist=wrist)

@@ -14,10 +14,11 @@ Preparation (each step's criterion stated):
    gradually (:data:`TILT_RATE`) to ``g (-sin theta, 0, -cos theta)`` in the bed frame
    (downhill -x, :func:`sinkenv.dem.engine.slope_gravity`; unchanged on flat ground), then
    the bed rests for exactly ``rest_time`` (:data:`REST_TIME`), the same for every slope.
-   If surface particles ran downhill (over the tilt and the rest) by more than
-   ``FAILURE_RUNOUT`` particle diameters (90th percentile of the surface layer's downhill
-   displacement), the slope failed (avalanche): the bed is marked ``slope_failed`` and the
-   run-out recorded.
+   The surface layer's downhill run-out over the tilt and rest is recorded (90th
+   percentile, in particle diameters); the slope failed only if the surface still flows at
+   the end of the rest (90th-percentile downhill speed over its last 0.1 s above
+   :data:`FLOW_SPEED`, 5 mm/s): the bed is then marked ``slope_failed``. A bed that surged
+   on the tilt and stood again, as the bench's sand did at 35 deg, is kept and measured.
 
 Cache: one ``.npz`` per bed, named by a SHA-256 key of everything that changes the bed
 (soil and its parameters, particle size and spread, box, depth, slope, gravity, seed) and
@@ -50,8 +51,15 @@ from sinkenv.io import write_bytes_atomic
 from sinkenv.soils import SOILS, soil_material
 from sinkenv.validation import check_int, check_range
 
-#: run-out (in particle diameters) of the surface layer beyond which a tilted bed has failed
+#: run-out (in particle diameters) of the surface layer over the tilt and rest above which a
+#: tilted bed is reported as having surged (a diagnostic; failure is :data:`FLOW_SPEED`)
 FAILURE_RUNOUT = 2.0
+#: a tilted bed has failed when its surface layer still runs downhill faster than this at the
+#: end of the rest (90th percentile over the last :data:`FLOW_WINDOW`), m/s: the quiet
+#: criterion of :func:`sinkenv.dem.bed.settle` (5 mm/s); a bed that stands creeps at < 1 mm/s
+FLOW_SPEED = 0.005
+#: the closing part of the rest over which the surface's speed is measured, s
+FLOW_WINDOW = 0.1
 #: duration of the final rest under the final gravity (tilted or not), s: the same for every
 #: bed, because a loose bed keeps compacting while it rests (3 s more stiffened the flat bed's
 #: sinkage by 11 %): beds of different slopes must have the same age
@@ -205,7 +213,7 @@ def tilt_and_rest(eng: DEMEngine, spec: BedSpec, via_deg: float | None = None,
     :data:`FAILURE_RUNOUT` the slope failed). With ``via_deg`` (a flat spec only), gravity is
     first turned to ``via_deg`` and back at the same rate: the tilt's disturbance without the
     slope (a diagnostic). Returns ``tilt_time``, ``rest``, ``runout_diameters``,
-    ``slope_failed``."""
+    ``surface_speed_mm_s``, ``slope_failed``."""
     if via_deg is not None and spec.slope_deg != 0.0:
         raise ValueError(f"via_deg needs a flat spec, got slope_deg {spec.slope_deg!r}")
     surf = _surface_ids(eng.pos, eng.radius, spec.box, 4 * spec.radius)
@@ -216,12 +224,19 @@ def tilt_and_rest(eng: DEMEngine, spec: BedSpec, via_deg: float | None = None,
     else:
         tilt_time = tilt(eng, via_deg, spec.gravity)
         tilt_time += tilt(eng, 0.0, spec.gravity, start_deg=via_deg)
-    rest = settle(eng, t_min=spec.rest_time, t_max=spec.rest_time, verbose=progress)
+    window = min(FLOW_WINDOW, spec.rest_time)
+    rest = settle(eng, t_min=spec.rest_time - window, t_max=spec.rest_time - window,
+                  verbose=progress) if spec.rest_time > window else {}
+    late = eng.pos[eng.slots_of(ids)].copy()
+    t_late = eng.time
+    settle(eng, t_min=window, t_max=window, verbose=progress)
     after = eng.pos[eng.slots_of(ids)]
     runout = float(np.quantile(-(after[:, 0] - before[:, 0]), 0.9) / (2 * spec.radius))
-    # failure = the surface ran out downhill
+    speed = float(np.quantile(-(after[:, 0] - late[:, 0]), 0.9) / max(eng.time - t_late, 1e-12))
+    # failure = the surface still flows downhill at the end of the rest (a bed that surged on
+    # the tilt and then stood, as the bench's sand at 35 deg did, is a bed to stand on)
     return {"tilt_time": tilt_time, "rest": rest, "runout_diameters": runout,
-            "slope_failed": bool(runout > FAILURE_RUNOUT)}
+            "surface_speed_mm_s": 1e3 * speed, "slope_failed": bool(speed > FLOW_SPEED)}
 
 
 def tilt(eng: DEMEngine, slope_deg: float, g: float, start_deg: float = 0.0) -> float:

@@ -17,17 +17,21 @@ from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from sinkenv.bench_sim import BenchResult, GripperBench, LoadCurve, RigidFloor
-from sinkenv.constants import (PIVOT_HEIGHT_MAX, SAND_DEPTH, SANDBOX, WRIST_STIFFNESS_MAX,
-                               gravity_value)
+from sinkenv.constants import SAND_DEPTH, SANDBOX, gravity_value
 from sinkenv.load_law import (FastEntry, SlowEntry, bench_increment, bench_peak_load,
                                bench_preload, bench_rate)
-from sinkenv.mjcf_build import MOUNTS
 from sinkenv.reference import bench_sinkage
 from sinkenv.soils import SOILS
+from sinkenv.restraint import DEFAULT_WRIST, check_restraint, is_default_restraint
+from sinkenv.stats import nested_summary
 from sinkenv.validation import check_int, check_range
 
 ENTRIES = ("slow", "fast")
+#: independent beds of a DEM case by default (see README, "Scatter and ensembles")
+DEFAULT_BED_SEEDS = (0, 1, 2)
 #: below this gravity (m/s^2) the sand backends refuse: no frictional strength, no settled bed
 SOIL_GRAVITY_MIN = 0.1
 BACKENDS = ("dem", "rft", "bekker", "rigid")
@@ -66,10 +70,13 @@ class DEMSettings:
     (quasi-static as long as the sinkage does not change); ``box``/``depth``: the domain
     (default the bench sandbox); ``fill_friction``: the packing knob of the bed preparation
     (None: the calibrated value, :func:`calibrated_fill_friction`); ``substeps``: DEM steps
-    per MuJoCo step; ``footprints``: offsets (m, along the bed's x) of the gripper's
-    placements on the bed; a case's sinkage is their mean (one bed's sinkage scatters by
-    about +-5 % with where the gripper stands, more than the 3 % the settings are converged
-    to).
+    per MuJoCo step.
+
+    The ensemble: ``seeds`` are independent beds (each filled, settled and tilted from its
+    own random lattice), ``footprints`` the offsets (m, along the bed's x) of the gripper's
+    placements on each bed. A case's sinkage is the mean over beds of each bed's footprint
+    mean, with a 95 % CI taken over the beds (footprints on one bed are correlated;
+    :func:`sinkenv.stats.nested_summary`).
     """
 
     radius: float = 0.004
@@ -77,12 +84,25 @@ class DEMSettings:
     time_compression: float = 10.0
     box: tuple[float, float] = (SANDBOX[0], SANDBOX[1])
     depth: float = SAND_DEPTH
-    seed: int = 0
+    seeds: tuple[int, ...] = DEFAULT_BED_SEEDS
     fill_friction: float | None = None
     substeps: int = 1
     footprints: tuple[float, ...] = (-0.03, 0.0, 0.03)
 
     def __post_init__(self) -> None:
+        if isinstance(self.seeds, (int, np.integer)) and not isinstance(self.seeds, bool):
+            object.__setattr__(self, "seeds", (int(self.seeds),))
+        try:
+            seeds = tuple(self.seeds)
+        except TypeError:
+            raise ValueError(f"seeds must be a sequence of bed seeds (integers in [0, 2^32)), "
+                             f"got {self.seeds!r}") from None
+        if not seeds:
+            raise ValueError("seeds must hold at least one bed seed")
+        object.__setattr__(self, "seeds", tuple(check_int("seeds[i]", x, 0, 2**32 - 1)
+                                                for x in seeds))
+        if len(set(self.seeds)) != len(self.seeds):
+            raise ValueError(f"seeds must be distinct (independent beds), got {self.seeds!r}")
         try:
             object.__setattr__(self, "footprints", tuple(float(x) for x in self.footprints))
         except (TypeError, ValueError):
@@ -103,11 +123,16 @@ class DEMSettings:
         check_range("box[0]", self.box[0], 0.28, 1.0, "m")
         check_range("box[1]", self.box[1], 0.28, 1.0, "m")
         check_int("substeps", self.substeps, 1, 100)
-        check_int("seed", self.seed, 0, 2**32 - 1)
         if self.fill_friction is not None:
             check_range("fill_friction", self.fill_friction, 0.0, 5.0)
 
-    def bed_spec(self, soil: str, slope_deg: float, gravity: float):
+    @property
+    def seed(self) -> int:
+        """The first bed's seed (a single-bed run's)."""
+        return self.seeds[0]
+
+    def bed_spec(self, soil: str, slope_deg: float, gravity: float, seed: int | None = None):
+        """The bed of bed seed ``seed`` (default: the first of :attr:`seeds`)."""
         from sinkenv.beds import BedSpec
 
         from sinkenv.dem.materials import load_material
@@ -119,7 +144,7 @@ class DEMSettings:
             ff = None  # the soil's own friction: the same bed as no fill friction
         return BedSpec(soil=soil, radius=float(self.radius), box=self.box,
                        depth=float(self.depth), slope_deg=float(slope_deg),
-                       gravity=float(gravity), seed=int(self.seed),
+                       gravity=float(gravity), seed=int(self.seed if seed is None else seed),
                        young_scale=self.young_scale, fill_friction=ff)
 
 
@@ -127,14 +152,12 @@ class DEMSettings:
 class BenchCase:
     """What one bench run needs; validated on construction.
 
-    ``mount`` (:data:`~sinkenv.mjcf_build.MOUNTS`): ``turret``, the bench's linear turret,
-    holds the palm on the load axis and takes the sideways reaction; ``free`` leaves it free
-    across the axis, so the net load on the palm is the study's load law and the ground
-    carries its downslope part (README, "How the load is held"). ``pivot_height`` (m) raises
-    the universal joint's centre above the palm centre, through which the load acts (default:
-    the design's, 0; README, "The wrist's pivot"). ``wrist_stiffness`` (N m/rad) holds the palm
-    level with a torsional spring on each wrist hinge instead of the free universal joint (the
-    bench's force meter "rigidly linked to the gripper"; README, "The wrist held level").
+    How the gripper is held (:mod:`sinkenv.restraint`): ``mount`` ``turret`` (the bench's linear
+    turret holds the palm on the load axis) or ``free`` (nothing but the ground holds it
+    sideways); ``wrist`` ``rigid`` (the default: the palm welded to the turret's slider, the
+    bench as built) or ``universal`` (the study's universal joint at the palm centre), which
+    ``pivot_height`` (m) raises and ``wrist_stiffness`` (N m/rad) holds with a torsional spring
+    on each hinge (docs/validation.md, "How the load is held").
 
     The protocol's forces default to the bench's scaled by ``g / 9.81`` (the same robot on
     another planet): the peak (66 N on Earth), the preload that defines zero sinkage and the
@@ -155,6 +178,7 @@ class BenchCase:
     pivot_height: float | None = None
     preload: float | None = None
     wrist_stiffness: float | None = None
+    wrist: str = DEFAULT_WRIST
 
     def __post_init__(self) -> None:
         check_range("slope_deg", self.slope_deg, 0.0, 45.0, "deg")
@@ -165,19 +189,8 @@ class BenchCase:
             raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
         if self.soil not in SOILS:
             raise ValueError(f"soil must be one of {SOILS}, got {self.soil!r}")
-        if self.mount not in MOUNTS:
-            raise ValueError(f"mount must be one of {MOUNTS}, got {self.mount!r}")
-        if self.pivot_height is not None:
-            check_range("pivot_height", self.pivot_height, 0.0, PIVOT_HEIGHT_MAX, "m")
-        if self.wrist_stiffness is not None:
-            check_range("wrist_stiffness", self.wrist_stiffness, 0.0, WRIST_STIFFNESS_MAX,
-                        "N m/rad")
-        if self.backend == "bekker" and (self.mount != "turret" or self.pivot_height is not None
-                                         or self.wrist_stiffness is not None):
-            raise ValueError(f"mount {self.mount!r}, pivot_height {self.pivot_height!r} and "
-                             f"wrist_stiffness {self.wrist_stiffness!r} need a simulated gripper "
-                             "(backend dem, rft or rigid): the bekker backend is a closed-form "
-                             "plate under a turret")
+        check_restraint(self.backend, self.mount, self.wrist, self.pivot_height,
+                        self.wrist_stiffness)
         object.__setattr__(self, "gravity", gravity_value(self.gravity))
         if self.backend != "rigid" and self.gravity < SOIL_GRAVITY_MIN:
             # a cohesionless sand has no strength without weight, and a bed would not settle
@@ -216,9 +229,10 @@ class BenchCase:
         """The peak load, N (``peak_load``, or 66 N x g / 9.81)."""
         return self.peak_load if self.peak_load is not None else bench_peak_load(self.gravity)
 
-    def ground(self, progress: bool = False, offset: float = 0.0):
-        """The ground model of this case (the DEM bed is prepared through the cache);
-        ``offset`` moves the footprint along the bed's x axis, m."""
+    def ground(self, progress: bool = False, offset: float = 0.0, seed: int | None = None):
+        """The ground model of this case (the DEM bed of bed seed ``seed``, default the
+        ensemble's first, is prepared through the cache); ``offset`` moves the footprint along
+        the bed's x axis, m."""
         if self.backend == "rigid":
             return RigidFloor()
         if self.backend == "rft":
@@ -229,29 +243,45 @@ class BenchCase:
             raise ValueError("the bekker backend is closed form: it has no ground to simulate on")
         from sinkenv.coupling.dem_ground import DEMGround
 
-        spec = self.dem.bed_spec(self.soil, self.slope_deg, self.gravity)
+        spec = self.dem.bed_spec(self.soil, self.slope_deg, self.gravity, seed)
         return DEMGround(spec, substeps=self.dem.substeps, progress=progress,
                          offset=(offset, 0.0))
 
     def run(self, progress: bool = False) -> BenchResult:
-        """Run the case; on the DEM, the mean over the footprints of :class:`DEMSettings`
-        (the sinkage, and the curve at each load level of the first footprint)."""
+        """Run the case. On the DEM, the ensemble of :class:`DEMSettings`: every footprint on
+        every bed seed; the sinkage is the mean over beds of the bed means, with its 95 % CI
+        over beds (``extras``: ``sinkage_ci_mm``, ``samples``, the variance components), and
+        the curve the same mean (with its CI band) at the first run's load levels. A bed
+        whose slope failed is recorded in ``failed_beds``; if every bed failed, the case
+        raises :class:`~sinkenv.errors.SlopeFailure`."""
         if self.backend == "bekker":
             return self.closed_form()
-        if self.backend != "dem" or len(self.dem.footprints) == 1:
+        if self.backend != "dem":
             return self.simulate(progress, self.dem.footprints[0])[1]
-        results = [self.simulate(progress, dx)[1] for dx in self.dem.footprints]
-        return _mean_result(results, self.dem.footprints)
+        from sinkenv.errors import SlopeFailure
 
-    def simulate(self, progress: bool = False,
-                 offset: float = 0.0) -> tuple[GripperBench, BenchResult]:
-        """Run the case on one footprint; (the bench in its final state, the result)."""
+        by_seed: dict[int, list[BenchResult]] = {}
+        failures: dict[int, str] = {}
+        for seed in self.dem.seeds:
+            try:
+                by_seed[seed] = [self.simulate(progress, dx, seed)[1] for dx in self.dem.footprints]
+            except SlopeFailure as exc:
+                failures[seed] = str(exc)
+        if not by_seed:
+            raise SlopeFailure(f"every bed failed at {self.slope_deg:g} deg (seeds "
+                               f"{list(failures)}): {next(iter(failures.values()))}")
+        return ensemble_result(by_seed, self.dem.footprints, failures)
+
+    def simulate(self, progress: bool = False, offset: float = 0.0,
+                 seed: int | None = None) -> tuple[GripperBench, BenchResult]:
+        """Run the case on one footprint (``offset`` along the bed's x, m) of one bed (``seed``,
+        default the first of the ensemble); (the bench in its final state, the result)."""
         t0 = time.perf_counter()
-        ground = self.ground(progress, offset)
+        ground = self.ground(progress, offset, seed)
         prep = time.perf_counter() - t0
         bench = GripperBench(self.slope_deg, self.gravity, ground=ground, timestep=self.timestep,
                              mount=self.mount, pivot_height=self.pivot_height,
-                             wrist_stiffness=self.wrist_stiffness)
+                             wrist_stiffness=self.wrist_stiffness, wrist=self.wrist)
         law = bench.law(peak=self.peak_N, preload=self.preload_N)
         k = self.dem.time_compression if self.backend == "dem" else 1.0
         if self.entry == "fast":
@@ -298,42 +328,65 @@ class BenchCase:
                            palm_speed_end=0.0, max_limit_violation_rad=0.0,
                            max_limit_violation_m=0.0, wall_s=wall, sim_time_s=0.0, soil=self.soil,
                            extras={"bekker_n": model.n, "bekker_k_phi": model.k_phi,
-                                   "preload_N": pre})
+                                   "preload_N": pre, "wrist": DEFAULT_WRIST})
 
 
-def _mean_result(results: list[BenchResult], offsets) -> BenchResult:
-    """One result from several footprints: mean sinkage, mean curve on the first one's loads."""
-    import numpy as np
+def ensemble_result(by_seed: dict[int, list[BenchResult]], offsets,
+                    failures: dict[int, str] | None = None) -> BenchResult:
+    """One result from an ensemble: ``by_seed[seed]`` holds the footprints' results on that bed.
 
-    first = results[0]
+    Sinkage: the mean over beds of each bed's footprint mean; ``sinkage_ci_mm``: its 95 % CI
+    over beds (None with one bed); ``sd_bed_mm`` / ``sd_footprint_mm``: the two variance
+    components (:func:`sinkenv.stats.nested_summary`). The curve is the same statistic at each
+    load level of the first run (every footprint's curve interpolated there), with its CI band.
+    ``samples`` lists every footprint (seed, offset, sinkage, drift, palm tilt)."""
+    seeds = list(by_seed)
+    runs = [r for s in seeds for r in by_seed[s]]
+    first = runs[0]
     loads = np.asarray(first.curve.load_N)
-    curves = [np.interp(loads, r.curve.load_N, r.curve.sinkage_m) for r in results]
-    mean = np.mean(curves, axis=0)
-    sinks = np.array([r.sinkage_m for r in results])
-    out = replace(first, sinkage_m=float(sinks.mean()),
+    summ = nested_summary([[r.sinkage_m for r in by_seed[s]] for s in seeds])
+    curves = {s: [np.interp(loads, r.curve.load_N, r.curve.sinkage_m) for r in by_seed[s]]
+              for s in seeds}
+    levels = [nested_summary([[c[k] for c in curves[s]] for s in seeds]) for k in range(loads.size)]
+    band = [lv["ci"] for lv in levels]
+    finite = all(np.isfinite(band))
+    out = replace(first, sinkage_m=float(summ["mean"]),
                   curve=LoadCurve(time_s=list(first.curve.time_s), load_N=list(loads),
-                                  sinkage_m=[float(v) for v in mean]),
-                  wall_s=float(sum(r.wall_s for r in results)),
-                  sim_time_s=float(sum(r.sim_time_s for r in results)), extras=dict(first.extras))
+                                  sinkage_m=[float(lv["mean"]) for lv in levels],
+                                  ci_m=[float(v) for v in band] if finite else None),
+                  wall_s=float(sum(r.wall_s for r in runs)),
+                  sim_time_s=float(sum(r.sim_time_s for r in runs)), extras=dict(first.extras))
+
+    def mm(v):
+        return None if not np.isfinite(v) else 1e3 * float(v)
+
+    packs = [r.extras["packing_bulk"] for r in runs if r.extras.get("packing_bulk") is not None]
+
     out.extras.update({
+        "sinkage_ci_mm": mm(summ["ci"]), "ci_level": summ["level"],
+        "n_beds": summ["n_beds"], "footprints_per_bed": len(offsets),
+        "bed_seeds": seeds, "bed_sinkage_mm": [1e3 * v for v in summ["bed_means"]],
+        "sd_bed_mm": mm(summ["sd_bed"]), "sd_footprint_mm": mm(summ["sd_footprint"]),
+        "samples": [{"seed": s, "offset_mm": 1e3 * o, "sinkage_mm": 1e3 * r.sinkage_m,
+                     "drift_mm": r.extras.get("drift_mm", 0.0),
+                     "palm_tilt_deg": r.extras.get("palm_tilt_deg"),
+                     "packing_bulk": r.extras.get("packing_bulk")}
+                    for s in seeds for o, r in zip(offsets, by_seed[s])],
+        "failed_beds": [{"seed": s, "error": e} for s, e in (failures or {}).items()],
         "footprint_offsets_mm": [1e3 * o for o in offsets],
-        "footprint_sinkage_mm": [1e3 * v for v in sinks],
-        "footprint_std_mm": float(1e3 * sinks.std(ddof=1)),
-        "drift_mm": float(np.mean([r.extras.get("drift_mm", 0.0) for r in results])),
-        "footprint_drift_mm": [r.extras.get("drift_mm", 0.0) for r in results],
-        "max_geom_depth_ratio": max(r.extras.get("max_geom_depth_ratio", 0.0) for r in results),
-        "clipped": any(r.extras.get("clipped", False) for r in results),
-        "prepare_s": sum(r.extras.get("prepare_s", 0.0) for r in results)})
+        "drift_mm": float(np.mean([r.extras.get("drift_mm", 0.0) for r in runs])),
+        "max_geom_depth_ratio": max(r.extras.get("max_geom_depth_ratio", 0.0) for r in runs),
+        "clipped": any(r.extras.get("clipped", False) for r in runs),
+        "packing_bulk": mm(1e-3 * np.mean(packs)) if packs else None,  # mean over the runs
+        "prepare_s": sum(r.extras.get("prepare_s", 0.0) for r in runs)})
     return out
 
 
 def default_restraint(case: dict) -> bool:
-    """Whether a recorded case (a :meth:`BenchResult.as_dict`, or a campaign's failed-case
-    record) held the gripper as the defaults do: on the turret, the load acting at the palm
-    centre, the universal joint free. Studies of other restraints share the campaign's file and
-    must not stand in for it."""
-    return (case.get("mount", "turret") == "turret" and not case.get("pivot_height_mm", 0.0)
-            and not case.get("wrist_stiffness_N_m_rad", 0.0))
+    """Whether a recorded case held the gripper as the defaults do (the turret, the rigid
+    wrist): :func:`sinkenv.restraint.is_default_restraint`. Studies of other restraints share
+    the campaign's file and must not stand in for it."""
+    return is_default_restraint(case)
 
 
 def reference_row(result: BenchResult) -> tuple[float | None, float | None]:
@@ -348,16 +401,21 @@ def reference_row(result: BenchResult) -> tuple[float | None, float | None]:
 
 
 def format_table(results: list[BenchResult]) -> str:
-    """Plain-text table: slope, sinkage at peak, reference, difference."""
+    """Plain-text table: slope, sinkage at peak (mean +- 95 % CI over beds, where the case is an
+    ensemble), reference, difference, and the ensemble's size."""
     free = any(r.mount != "turret" for r in results)  # the drift column only where it can move
     lines = [f"{'slope':>6} {'entry':>5} {'backend':>7} {'g':>5} {'peak N':>7} "
-             f"{'sinkage mm':>10} {'ref mm':>7} {'diff %':>7} {'wall s':>7}"
-             + (f" {'drift mm':>8}" if free else "")]
+             f"{'sinkage mm (95% CI)':>20} {'ref mm':>7} {'diff %':>7} {'beds x fp':>9} "
+             f"{'wall s':>7}" + (f" {'drift mm':>8}" if free else "")]
     for r in results:
         ref, diff = reference_row(r)
+        ci = r.extras.get("sinkage_ci_mm")
+        sink = f"{1e3 * r.sinkage_m:.2f}" + (f" +- {ci:.2f}" if ci is not None else "")
+        size = (f"{r.extras['n_beds']} x {r.extras['footprints_per_bed']}"
+                if "n_beds" in r.extras else "-")
         lines.append(
             f"{r.slope_deg:6.1f} {r.entry:>5} {r.backend:>7} {r.gravity:5.2f} {r.peak_load_N:7.2f} "
-            f"{1e3 * r.sinkage_m:10.3f} {'-' if ref is None else f'{ref:.2f}':>7} "
-            f"{'-' if diff is None else f'{diff:+.1f}':>7} {r.wall_s:7.2f}"
+            f"{sink:>20} {'-' if ref is None else f'{ref:.2f}':>7} "
+            f"{'-' if diff is None else f'{diff:+.1f}':>7} {size:>9} {r.wall_s:7.1f}"
             + (f" {r.extras.get('drift_mm', 0.0):8.2f}" if free else ""))
     return "\n".join(lines)

@@ -13,6 +13,7 @@ world-horizontal, positive uphill).
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -21,7 +22,8 @@ import mujoco
 import numpy as np
 
 from sinkenv.load_law import FastEntry, LoadLaw, SlowEntry, step
-from sinkenv.model import GripperIndex, ModelError, bench_model
+from sinkenv.model import GripperIndex, ModelError, bench_model, wrist_hinge
+from sinkenv.restraint import DEFAULT_WRIST
 
 
 from sinkenv.errors import SimulationError, SlopeFailure  # noqa: E402,F401  (re-exported)
@@ -59,6 +61,8 @@ class LoadCurve:
     time_s: list[float] = field(default_factory=list)
     load_N: list[float] = field(default_factory=list)
     sinkage_m: list[float] = field(default_factory=list)
+    #: half-width of the 95 % CI of ``sinkage_m`` at each load (an ensemble's mean curve), m
+    ci_m: list[float] | None = None
 
     def add(self, t: float, load: float, sinkage: float) -> None:
         self.time_s.append(float(t))
@@ -94,7 +98,9 @@ class BenchResult:
             "backend": self.backend, "mount": self.mount, "peak_load_N": self.peak_load_N,
             "sinkage_mm": 1e3 * self.sinkage_m,
             "curve": {"load_N": self.curve.load_N,
-                      "sinkage_mm": [1e3 * s for s in self.curve.sinkage_m]},
+                      "sinkage_mm": [1e3 * s for s in self.curve.sinkage_m],
+                      **({} if self.curve.ci_m is None else
+                         {"sinkage_ci_mm": [1e3 * c for c in self.curve.ci_m]})},
             "palm_speed_end_mm_s": 1e3 * self.palm_speed_end,
             "wall_s": self.wall_s, "sim_time_s": self.sim_time_s, **self.extras,
         }
@@ -110,16 +116,21 @@ class GripperBench:
     def __init__(self, slope_deg: float = 0.0, gravity: str | float = "earth",
                  ground: Ground | None = None, timestep: float | None = None,
                  clearance: float = 0.002, mount: str = "turret",
-                 pivot_height: float | None = None, wrist_stiffness: float | None = None):
+                 pivot_height: float | None = None, wrist_stiffness: float | None = None,
+                 wrist: str = DEFAULT_WRIST):
         self.model = bench_model(slope_deg, gravity, timestep, mount=mount,
-                                 pivot_height=pivot_height, wrist_stiffness=wrist_stiffness)
+                                 pivot_height=pivot_height, wrist_stiffness=wrist_stiffness,
+                                 wrist=wrist)
         self.mount = mount
+        #: ``rigid`` (the palm welded to the slider) or ``universal`` (sinkenv.restraint)
+        self.wrist = wrist
         self.data = mujoco.MjData(self.model)
         self.index = GripperIndex.of(self.model)
         #: the universal joint's centre above the palm centre, m (``pivot_height`` or the design's)
-        self.pivot_height = float(self.model.jnt_pos[self.model.joint("wrist_pitch").id][2])
+        hinge = wrist_hinge(self.model)  # None on the rigid wrist
+        self.pivot_height = 0.0 if hinge is None else float(self.model.jnt_pos[hinge][2])
         #: the torsional spring holding the palm level on each wrist hinge, N m/rad (0: free)
-        self.wrist_stiffness = float(self.model.jnt_stiffness[self.model.joint("wrist_pitch").id])
+        self.wrist_stiffness = 0.0 if hinge is None else float(self.model.jnt_stiffness[hinge])
         self.slope_deg = float(slope_deg)
         self.gravity = float(-self.model.opt.gravity[2])
         self.ground = ground if ground is not None else RigidFloor()
@@ -155,6 +166,12 @@ class GripperBench:
     def palm_x(self) -> float:
         """The palm's horizontal position along world x (uphill), m: moves on the free mount only."""
         return float(self.data.xpos[self.index.palm_body][0])
+
+    @property
+    def palm_tilt_deg(self) -> float:
+        """Angle between the palm's axis and the load axis (world z), deg: 0 on the rigid wrist."""
+        zz = float(self.data.xmat[self.index.palm_body][8])  # R[2, 2]: palm z . world z
+        return math.degrees(math.acos(min(1.0, max(-1.0, zz))))
 
     @property
     def palm_speed(self) -> float:
@@ -287,5 +304,6 @@ class GripperBench:
             wall_s=time.perf_counter() - wall, sim_time_s=float(self.data.time),
             mount=self.mount,
             extras={"drift_mm": 1e3 * (self.palm_x - self._x0),
+                    "wrist": self.wrist, "palm_tilt_deg": self.palm_tilt_deg,
                     "pivot_height_mm": 1e3 * self.pivot_height, "preload_N": float(law.preload),
                     "wrist_stiffness_N_m_rad": self.wrist_stiffness})

@@ -70,7 +70,8 @@ def run_point(setting: ChartSetting, slope: float) -> dict:
     except SlopeFailure as exc:
         return {"slope_deg": slope, "failed": True, "error": str(exc),
                 "total_wall_s": time.perf_counter() - t0}
-    n_steps = len(setting.dem.footprints) if setting.backend == "dem" else 1
+    n_steps = (len(setting.dem.footprints) * len(setting.dem.seeds) if setting.backend == "dem"
+               else 1)
     return {"slope_deg": slope, "failed": False, "sinkage_mm": 1e3 * r.sinkage_m,
             "wall_s_per_step": r.wall_s / n_steps, "prepare_s": r.extras.get("prepare_s", 0.0),
             "total_wall_s": time.perf_counter() - t0}
@@ -98,7 +99,7 @@ def summarise(setting: ChartSetting, runs: list[dict]) -> dict:
 
 def time_footstep(setting: ChartSetting, repeats: int = 1) -> float:
     """Best wall time (s) of one 0-degree slow-entry footstep (one footprint, cached bed)."""
-    one = replace(setting.dem, footprints=(0.0,))
+    one = replace(setting.dem, footprints=(0.0,), seeds=(setting.dem.seed,))
     case = BenchCase(slope_deg=0.0, entry="slow", backend=setting.backend, dem=one,
                      mount=setting.mount)
     case.run()  # warm: compile, load the bed

@@ -22,6 +22,23 @@ def _slopes(text: str) -> list[float]:
     return out
 
 
+def _seeds(text: str) -> list[int]:
+    """``0,1,2`` or ``0-4`` (or a mix) as a list of distinct seeds."""
+    out: list[int] = []
+    try:
+        for part in (w.strip() for w in text.split(",")):
+            if "-" in part:
+                a, b = (int(x) for x in part.split("-"))
+                out.extend(range(a, b + 1))
+            elif part:
+                out.append(int(part))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--seeds must be integers like 0,1,2 or 0-4, got {text!r}") from None
+    if not out:
+        raise argparse.ArgumentTypeError("--seeds must hold at least one seed")
+    return out
+
+
 def _words(text: str) -> list[str]:
     return [w.strip() for w in text.split(",") if w.strip()]
 
@@ -42,9 +59,16 @@ def _dem_settings(args: argparse.Namespace):
     kw = {}
     if args.radius_mm is not None:
         kw["radius"] = 1e-3 * args.radius_mm
-    for name in ("young_scale", "time_compression", "seed", "fill_friction"):
+    for name in ("young_scale", "time_compression", "fill_friction"):
         if getattr(args, name) is not None:
             kw[name] = getattr(args, name)
+    seeds, seed = getattr(args, "seeds", None), getattr(args, "seed", None)
+    if seeds is not None and seed is not None:
+        raise ValueError("give either --seeds or --seed, not both")
+    if seeds is not None or seed is not None:
+        kw["seeds"] = tuple(seeds) if seeds is not None else (seed,)
+    if getattr(args, "footprints_mm", None) is not None:
+        kw["footprints"] = tuple(1e-3 * x for x in args.footprints_mm)
     return replace(s, **kw) if kw else s
 
 
@@ -60,7 +84,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
                        timestep=args.timestep, dem=dem, mount=args.mount,
                        pivot_height=None if args.pivot_height_mm is None
                        else 1e-3 * args.pivot_height_mm,
-                       wrist_stiffness=args.wrist_stiffness)
+                       wrist_stiffness=args.wrist_stiffness, wrist=args.wrist)
              for s in args.slopes]
     results, failed = [], []
     for c in tqdm(cases, desc="bench", unit="case", disable=args.quiet):
@@ -209,7 +233,12 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--young-scale", type=float, default=None, help="DEM Young's modulus factor")
     b.add_argument("--time-compression", type=float, default=None,
                    help="run the load law this many times faster (DEM)")
-    b.add_argument("--seed", type=int, default=None, help="bed seed (DEM)")
+    b.add_argument("--seeds", type=_seeds, default=None,
+                   help="DEM bed seeds, e.g. 0,1,2 or 0-4: independent beds of the ensemble "
+                        "(default 0,1,2)")
+    b.add_argument("--seed", type=int, default=None, help="one bed of this seed (= --seeds S)")
+    b.add_argument("--footprints-mm", type=_numbers, default=None,
+                   help="DEM footprint offsets on each bed along x, mm (default -30,0,30)")
     b.add_argument("--fill-friction", type=float, default=None,
                    help="bed packing knob (default: the calibrated value)")
     b.add_argument("--peak-load", type=float, default=None, help="N (default: 66 N x g/9.81)")
@@ -221,13 +250,15 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--mount", choices=["turret", "free"], default="turret",
                    help="palm held on the bench's turret (default), or free across the load axis "
                         "(the study's load law as a net force: the sand carries the downslope part)")
+    b.add_argument("--wrist", choices=["rigid", "universal"], default="rigid",
+                   help="rigid (default): the palm welded to the turret's slider, the bench as "
+                        "built; universal: the study's model, a universal joint at the palm centre")
     b.add_argument("--pivot-height-mm", type=float, default=None,
-                   help="the wrist's universal joint this far above the palm centre, mm "
+                   help="with --wrist universal: the joint this far above the palm centre, mm "
                         "(default 0: the load acts at the gripper centre, as in the study's model)")
     b.add_argument("--wrist-stiffness", type=float, default=None,
-                   help="N m/rad: a torsional spring on each wrist hinge holds the palm level "
-                        "(e.g. 1e4, the force meter 'rigidly linked'; default: the universal "
-                        "joint free)")
+                   help="with --wrist universal: N m/rad, a torsional spring on each wrist hinge "
+                        "(default: the joint free)")
     b.add_argument("--json", type=Path, default=None)
     b.add_argument("--plot", type=Path, default=None)
     b.add_argument("--quiet", action="store_true", help="no progress bar")

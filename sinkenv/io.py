@@ -39,3 +39,23 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
 def write_json_atomic(path: str | Path, obj) -> Path:
     """JSON (indented, UTF-8) written atomically."""
     return write_bytes_atomic(path, (json.dumps(obj, indent=2) + "\n").encode())
+
+
+def update_json_locked(path: str | Path, update) -> dict:
+    """Read-modify-write a JSON file under an exclusive lock (``path`` + ``.lock``), written
+    atomically: ``update(obj)`` changes the object read from disk (``{}`` if none) in place.
+    Two processes adding their own entries to one results file then never lose each other's.
+    Returns the object written."""
+    import fcntl
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.with_name(path.name + ".lock"), "w") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            obj = json.loads(path.read_text()) if path.is_file() else {}
+            update(obj)
+            write_json_atomic(path, obj)
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+    return obj

@@ -17,8 +17,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from sinkenv.constants import PIVOT_HEIGHT_MAX, WRIST_STIFFNESS_MAX, gravity_value
+from sinkenv.constants import gravity_value
 from sinkenv.gripper_design import DEFAULT_DESIGN
+from sinkenv.restraint import DEFAULT_WRIST, check_restraint
 from sinkenv.validation import check_range
 
 
@@ -50,48 +51,65 @@ NOSLIP_ITERATIONS = 20
 WRIST_HINGES = ("wrist_roll", "wrist_pitch")
 
 
+def wrist_hinge(model: mujoco.MjModel, name: str = "wrist_pitch") -> int | None:
+    """Joint id of a wrist hinge, or None on the rigid wrist (which has none)."""
+    jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+    return None if jid < 0 else int(jid)
+
+
 def bench_spec(slope_deg: float = 0.0, gravity: str | float = "earth",
                timestep: float | None = None, mount: str = "turret",
                pivot_height: float | None = None,
-               wrist_stiffness: float | None = None) -> mujoco.MjSpec:
-    """MjSpec of ``scene_bench.xml`` with the floor tilted and gravity set; ``mount`` (one of
-    :data:`sinkenv.mjcf_build.MOUNTS`) holds the palm on the bench's turret (the committed
-    ``gripper.xml``) or leaves it free across the load axis (generated). ``pivot_height``
-    (m, up to :data:`PIVOT_HEIGHT_MAX`) moves the universal joint's centre up the palm's axis
-    from the design's ``wrist_pivot_height``: the load then acts through that point, and the
-    sand's reaction must pass through it (README, "The wrist's pivot"). ``wrist_stiffness``
-    (N m/rad) puts a torsional spring on each wrist hinge, holding the palm level: no free
-    universal joint (:func:`bench_model` adds its critical damping)."""
+               wrist_stiffness: float | None = None,
+               wrist: str = DEFAULT_WRIST) -> mujoco.MjSpec:
+    """MjSpec of ``scene_bench.xml`` with the floor tilted and gravity set.
+
+    ``mount`` (one of :data:`sinkenv.restraint.MOUNTS`) holds the palm on the bench's turret
+    (the committed ``gripper.xml``) or leaves it free across the load axis (generated).
+    ``wrist`` (one of :data:`sinkenv.restraint.WRISTS`): ``rigid``, the default and the bench
+    as built, deletes the two wrist hinges, so the palm is welded to the turret's slider;
+    ``universal`` keeps the study's universal joint, which two options modify:
+    ``pivot_height`` (m, up to :data:`~sinkenv.constants.PIVOT_HEIGHT_MAX`) moves its centre
+    up the palm's axis from the design's ``wrist_pivot_height`` (the load then acts through
+    that point, and the sand's reaction must pass through it; docs, "The wrist's pivot"), and
+    ``wrist_stiffness`` (N m/rad) puts a torsional spring on each hinge
+    (:func:`bench_model` adds its critical damping)."""
     from sinkenv.mjcf_build import gripper_xml
 
     check_range("slope_deg", slope_deg, 0.0, 60.0, "deg")
+    pivot_height, wrist_stiffness = check_restraint("rigid", mount, wrist, pivot_height,
+                                                    wrist_stiffness)
     scene = mjcf_path("scene_bench.xml")
     if mount == "turret":
         spec = mujoco.MjSpec.from_file(str(scene))
     else:
-        xml = gripper_xml(DEFAULT_DESIGN, mount)  # refuses an unknown mount by name
+        xml = gripper_xml(DEFAULT_DESIGN, mount)
         # MjSpec.from_string does not resolve <include> from assets: parse a scratch copy
         with tempfile.TemporaryDirectory(prefix="sinkenv_mjcf_") as tmp:
             (Path(tmp) / "gripper.xml").write_text(xml)
             (Path(tmp) / scene.name).write_text(scene.read_text())
             spec = mujoco.MjSpec.from_file(str(Path(tmp) / scene.name))
     if pivot_height is not None:
-        check_range("pivot_height", pivot_height, 0.0, PIVOT_HEIGHT_MAX, "m")
         for name in WRIST_HINGES:
             spec.joint(name).pos = [0.0, 0.0, float(pivot_height)]
     if wrist_stiffness is not None:
-        check_range("wrist_stiffness", wrist_stiffness, 0.0, WRIST_STIFFNESS_MAX, "N m/rad")
         for name in WRIST_HINGES:
             spec.joint(name).stiffness = [float(wrist_stiffness), 0.0, 0.0]  # about springref 0
-    held = any(spec.joint(n).stiffness[0] > 0.0 for n in WRIST_HINGES)
-    if mount != "turret" or spec.joint(WRIST_HINGES[1]).pos[2] > 0.0 or held:
-        # free, a raised pivot, or a held wrist
+    if wrist == "rigid":
+        for name in WRIST_HINGES:  # the palm welded to the slider: no joint between them
+            spec.delete(spec.joint(name))
+        held = True
+    else:
+        held = (any(spec.joint(n).stiffness[0] > 0.0 for n in WRIST_HINGES)
+                or spec.joint(WRIST_HINGES[1]).pos[2] > 0.0)
+    if mount != "turret" or held:
+        # free, a raised pivot, or a held (welded or sprung) palm
         # MuJoCo's soft friction lets a contact creep under a sustained tangential load: on the
         # rigid floor a free palm slid 355 mm down a 25-deg slope in one slow entry, and a palm
         # hung 120 mm below its pivot swung 76 mm down a 35-deg one. The noslip pass removes
         # that creep (0.3 mm); it touches MuJoCo's own contacts only, never the DEM's or
-        # RFT's forces, which come through xfrc_applied. (Off on the default model, whose
-        # rigid-floor figures predate it.)
+        # RFT's forces, which come through xfrc_applied. (Off for the study's free universal
+        # joint at the palm centre on the turret, whose rigid-floor figures predate it.)
         spec.option.noslip_iterations = NOSLIP_ITERATIONS
     spec.geom("floor").quat = ground_quat(slope_deg)
     spec.option.gravity = [0.0, 0.0, -gravity_value(gravity)]
@@ -104,14 +122,15 @@ def bench_spec(slope_deg: float = 0.0, gravity: str | float = "earth",
 def bench_model(slope_deg: float = 0.0, gravity: str | float = "earth",
                 timestep: float | None = None, check_timestep: bool = True,
                 mount: str = "turret", pivot_height: float | None = None,
-                wrist_stiffness: float | None = None) -> mujoco.MjModel:
+                wrist_stiffness: float | None = None,
+                wrist: str = DEFAULT_WRIST) -> mujoco.MjModel:
     """Compiled rigid-floor bench; refuses a time step too large for the joint springs. A
     spring on the wrist (``wrist_stiffness``) gets its critical damping, ``2 sqrt(k I)`` with
     ``I`` the hinge's own inertia (the mass matrix's diagonal at qpos0), so the held palm
     does not ring; if it is too stiff for the scene's step and no ``timestep`` was asked for,
     the step is shortened to 0.9 of the springs' limit (an explicit one is refused)."""
     model = bench_spec(slope_deg, gravity, timestep, mount, pivot_height,
-                       wrist_stiffness).compile()
+                       wrist_stiffness, wrist).compile()
     auto_step = bool(wrist_stiffness) and timestep is None
     if wrist_stiffness:
         M = mass_matrix(model)

@@ -27,8 +27,14 @@ def plot_load_sinkage(cases: list[dict], path: str | Path, title: str = "") -> P
     slopes = sorted({c["slope_deg"] for c in cases})
     color = {s: cmap(i / max(len(slopes) - 1, 1)) for i, s in enumerate(slopes)}
     for c in cases:
-        ax.plot(c["curve"]["load_N"], c["curve"]["sinkage_mm"], color=color[c["slope_deg"]],
+        load, sink = c["curve"]["load_N"], c["curve"]["sinkage_mm"]
+        ax.plot(load, sink, color=color[c["slope_deg"]],
                 label=f"{c['slope_deg']:g} deg ({c['backend']}, {c['entry']})")
+        band = c["curve"].get("sinkage_ci_mm")
+        if band is not None:  # an ensemble's mean curve: its 95 % CI over beds
+            ax.fill_between(load, [m - b for m, b in zip(sink, band)],
+                            [m + b for m, b in zip(sink, band)], color=color[c["slope_deg"]],
+                            alpha=0.2, lw=0)
     ref = bench_sinkage()
     for s in slopes:
         if s in ref:
@@ -36,7 +42,9 @@ def plot_load_sinkage(cases: list[dict], path: str | Path, title: str = "") -> P
                     label=f"bench {s:g} deg (measured)")
     ax.set_xlabel("load beyond the gripper's weight [N]")
     ax.set_ylabel("sinkage from the 5 N zero [mm]")
-    ax.set_title(title or "Load-sinkage curves")
+    ax.set_title(title or "Load-sinkage curves"
+                 + (" (bands: 95 % CI over beds)" if any("sinkage_ci_mm" in c["curve"]
+                                                        for c in cases) else ""))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     return _save(fig, path)
@@ -73,16 +81,24 @@ def plot_sinkage_vs_slope(cases: list[dict], path: str | Path, title: str = "",
     groups: dict[tuple, list[dict]] = {}
     for c in cases:
         groups.setdefault((c["backend"], c["entry"], c.get("soil", "-"), round(c["gravity"], 2),
-                           c.get("mount", "turret"), c.get("pivot_height_mm", 0.0),
-                           c.get("wrist_stiffness_N_m_rad", 0.0)),
+                           c.get("mount", "turret"), c.get("wrist", "universal"),
+                           c.get("pivot_height_mm", 0.0), c.get("wrist_stiffness_N_m_rad", 0.0)),
                           []).append(c)
-    for (backend, entry, soil, g, mount, pivot, wrist), cs in sorted(groups.items()):
+    for (backend, entry, soil, g, mount, joint, pivot, wrist), cs in sorted(groups.items()):
         cs = sorted(cs, key=lambda c: c["slope_deg"])
-        style = "^--" if mount != "turret" else ("v-." if wrist else ("D:" if pivot else "s-"))
-        ax.plot([c["slope_deg"] for c in cs], [c["sinkage_mm"] for c in cs], style,
-                label=f"{backend}, {entry} entry, {soil}, g = {g:g}, {mount} mount"
-                      + (f", pivot {pivot:g} mm up" if pivot else "")
-                      + (f", palm held level ({wrist:g} N m/rad)" if wrist else ""))
+        style = ("^--" if mount != "turret" else "v-." if wrist else "D:" if pivot
+                 else "s-" if joint == "rigid" else "x:")
+        x, y = [c["slope_deg"] for c in cs], [c["sinkage_mm"] for c in cs]
+        err = [c.get("sinkage_ci_mm") for c in cs]
+        label = (f"{backend}, {entry} entry, {soil}, g = {g:g}, {mount} mount, "
+                 + ("rigid wrist" if joint == "rigid" else "universal joint")
+                 + (f", pivot {pivot:g} mm up" if pivot else "")
+                 + (f", spring {wrist:g} N m/rad" if wrist else ""))
+        if any(e is not None for e in err):  # an ensemble: mean +- 95 % CI over beds
+            ax.errorbar(x, y, yerr=[e or 0.0 for e in err], fmt=style, capsize=3,
+                        label=label + " (mean +- 95 % CI)")
+        else:
+            ax.plot(x, y, style, label=label)
     ref = bench_sinkage()
     ax.plot(list(ref), [1e3 * v for v in ref.values()], "ko", ms=8, mfc="none", mew=2,
             label="bench (measured, slow entry)")

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 from tqdm import tqdm
@@ -27,7 +27,7 @@ from sinkenv.dem.bed import settle
 from sinkenv.dem.engine import DEMEngine
 from sinkenv.dem.materials import Material, load_material
 from sinkenv.fitting import regula_falsi
-from sinkenv.validation import check_range
+from sinkenv.validation import check_int, check_range
 
 
 @dataclass(frozen=True)
@@ -213,17 +213,52 @@ def target_angle(soil: str) -> float:
     return float(load_material(soil).angle_of_repose_deg)
 
 
+def _one_thread() -> None:
+    """Worker initializer: a heap of 1500 grains does not scale past one thread (its per-step
+    Python work dominates), so two heaps side by side on 2 cores beat one heap on two."""
+    import numba
+
+    numba.set_num_threads(1)
+
+
+def _heap(args: tuple) -> ReposeResult:
+    mat, radius, seed, kw = args
+    res = lifting_cylinder(mat, radius=radius, seed=seed, progress=False, **kw)
+    return replace(res, profile=None)  # the profile's arrays stay in the worker
+
+
 def repose_angle(soil: str, radius: float = 0.004, seeds: tuple[int, ...] = (0,),
-                 rolling_friction: float | None = None, progress: bool = True, **kw) -> dict:
-    """Mean lifting-cylinder angle over ``seeds`` at the calibrated (or given) mu_r."""
+                 rolling_friction: float | None = None, progress: bool = True,
+                 workers: int = 1, **kw) -> dict:
+    """Angle of repose over ``seeds`` (independent heaps) at the calibrated (or given) mu_r.
+
+    Each heap is one sample of a chaotic process (its angle moves with the seed and with the
+    compiled code's rounding), so the figure is the mean with its 95 % CI over the heaps
+    (:func:`sinkenv.stats.mean_ci`; ``ci_deg`` is None for a single heap). ``workers > 1``
+    runs heaps side by side in that many processes of one numba thread each; the angles are
+    the same as in one process (the engine is bit-identical across thread counts)."""
     from sinkenv.soils import soil_material
+    from sinkenv.stats import mean_ci
 
     mat = soil_material(soil, radius)
     if rolling_friction is not None:
         mat = mat.replace(rolling_friction=rolling_friction)
-    runs = [lifting_cylinder(mat, radius=radius, seed=s, progress=progress, **kw) for s in seeds]
+    check_int("workers", workers, 1, 64)
+    if workers == 1 or len(seeds) == 1:
+        runs = [lifting_cylinder(mat, radius=radius, seed=s, progress=progress, **kw) for s in seeds]
+    else:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
+                                 initializer=_one_thread) as pool:
+            jobs = pool.map(_heap, [(mat, radius, s, kw) for s in seeds])
+            runs = list(tqdm(jobs, total=len(seeds), desc=f"heaps {soil}", unit="heap",
+                             disable=not progress))
     angles = [r.angle_deg for r in runs]
-    return {"soil": soil, "angle_deg": float(np.mean(angles)), "angles_deg": angles,
+    mean, ci = mean_ci(angles)
+    return {"soil": soil, "angle_deg": mean, "ci_deg": ci if math.isfinite(ci) else None,
+            "angles_deg": angles, "seeds": list(seeds),
             "target_deg": target_angle(soil), "rolling_friction": mat.rolling_friction,
             "particle_radius_mm": 1e3 * radius, "n_particles": runs[0].n_particles,
             "wall_s": float(sum(r.wall_s for r in runs)), "runs": runs}

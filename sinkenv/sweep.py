@@ -94,7 +94,7 @@ def run_case(case: SweepCase) -> dict:
            "worker": f"{socket.gethostname()}:{os.getpid()}"}
     t0 = time.perf_counter()
     try:
-        dem = replace(DEMSettings(), radius=1e-3 * case.radius_mm, seed=case.seed)
+        dem = replace(DEMSettings(), radius=1e-3 * case.radius_mm, seeds=(case.seed,))
         bc = BenchCase(slope_deg=case.slope_deg, entry=case.entry, gravity=case.gravity,
                        backend=case.backend, soil=case.soil, dem=dem)
         r = bc.run()

@@ -267,10 +267,13 @@ def test_pickle_round_trip_keeps_settings_and_trajectory():
     (dict(width=0), "width"),
     (dict(backend="rft", mount="gantry"), "mount"),
     (dict(backend="rft", pivot_height_mm=300), r"pivot_height_mm must be in \[0, 250\] mm"),
-    (dict(mount="free"), r"mount 'free'.*backend 'rft' or 'dem'"),  # bekker: a plate
-    (dict(pivot_height_mm=60), r"pivot_height_mm 60.*backend 'rft' or 'dem'"),
+    (dict(mount="free"), r"mount 'free'.*simulated gripper"),  # bekker: a plate
+    (dict(backend="rft", wrist="universal", pivot_height_mm=300),
+     r"pivot_height_mm must be in \[0, 250\] mm"),
+    (dict(pivot_height_mm=60), r"pivot_height_mm 60 mm.*wrist='universal'"),
+    (dict(backend="rft", wrist="ball"), r"wrist must be one of"),
     (dict(backend="rft", wrist_stiffness=-1), r"wrist_stiffness must be in \[0, 100000\] N m/rad"),
-    (dict(wrist_stiffness=1e4), r"wrist_stiffness 10000.0.*backend 'rft' or 'dem'"),
+    (dict(wrist_stiffness=1e4), r"wrist_stiffness 10000 N m/rad.*wrist='universal'"),
 ])
 def test_bad_arguments_raise_naming_the_parameter(kw, name):
     with pytest.raises(ValueError, match=name):
@@ -541,13 +544,15 @@ def test_human_mode_needs_a_display():
 
 
 def test_mount_pivot_and_wrist_reach_the_simulated_gripper_of_every_footstep():
-    env = GripperSinkageEnv(backend="rft", mount="free", pivot_height_mm=30, wrist_stiffness=1e3)
+    env = GripperSinkageEnv(backend="rft", mount="free", pivot_height_mm=30, wrist_stiffness=1e3,
+                            wrist="universal")
     fs = env.unwrapped._footstep("regolith")
     assert fs.name == "rft" and fs.soil == "regolith"
     assert fs.case_kw == {"mount": "free", "pivot_height": pytest.approx(0.03),
-                          "wrist_stiffness": 1e3}
+                          "wrist_stiffness": 1e3, "wrist": "universal"}
     default = GripperSinkageEnv(backend="rft")._footstep("toyoura")
-    assert default.case_kw == {"mount": "turret", "pivot_height": None, "wrist_stiffness": None}
+    assert default.case_kw == {"mount": "turret", "pivot_height": None, "wrist_stiffness": None,
+                               "wrist": "rigid"}
     assert pickle.loads(pickle.dumps(env)).unwrapped.mount == "free"
 
 

@@ -139,9 +139,11 @@ def test_index_finds_the_gripper(gripper):
 
 
 def test_free_mount_adds_two_horizontal_slides_before_the_universal_joint():
-    m = bench_model(0.0, mount="free")
-    turret = bench_model(0.0)
+    m = bench_model(0.0, mount="free", wrist="universal")
+    turret = bench_model(0.0, wrist="universal")
     assert m.njnt == turret.njnt + 2
+    # the rigid wrist (the default) has no hinges: the palm is welded to its slides
+    assert bench_model(0.0, mount="free").njnt == m.njnt - 2
     palm = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "palm")
     names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j)
              for j in range(m.njnt) if m.jnt_bodyid[j] == palm]
@@ -161,12 +163,12 @@ def test_unknown_mount_is_refused_by_name():
 
 def test_pivot_height_moves_the_universal_joints_centre_up_the_palm_axis():
     for mount in ("turret", "free"):
-        m = bench_model(0.0, mount=mount, pivot_height=0.05)
+        m = bench_model(0.0, mount=mount, pivot_height=0.05, wrist="universal")
         for name in ("wrist_roll", "wrist_pitch"):
             assert np.allclose(m.jnt_pos[m.joint(name).id], [0.0, 0.0, 0.05])
     # the default is the design's: the palm centre, as in the study's model
     assert GripperDesign().wrist_pivot_height == 0.0
-    m = bench_model(0.0)
+    m = bench_model(0.0, wrist="universal")
     assert np.allclose(m.jnt_pos[m.joint("wrist_pitch").id], 0.0)
 
 
@@ -174,4 +176,4 @@ def test_pivot_height_moves_the_universal_joints_centre_up_the_palm_axis():
                                      (float("nan"), "finite")])
 def test_pivot_height_out_of_range_is_refused_by_name(h, says):
     with pytest.raises(ValueError, match=rf"pivot_height.*{says}"):
-        bench_model(0.0, pivot_height=h)
+        bench_model(0.0, pivot_height=h, wrist="universal")

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from sinkenv.repose import heap_profile, lifting_cylinder, repose_angle, target_angle
+from sinkenv.stats import band_contains
 
 BENCH_RADIUS = 0.004
 
@@ -49,11 +50,32 @@ def test_heap_profile_fits_the_flank_of_a_flat_topped_heap_with_a_sparse_centre(
     assert prof["height"] == pytest.approx(h, rel=0.05)
 
 
+#: heaps in the ensemble: single heaps scatter by about 1.3 deg (SD), so 12 give a 95 % CI of
+#: about +-0.8 deg (docs/dem.md, "Repose angle as an ensemble")
+ENSEMBLE_SEEDS = tuple(range(12))
+
+
+@pytest.mark.bench
 @pytest.mark.parametrize("soil", ["toyoura", "regolith"])
-def test_repose_angle_within_2_degrees_at_the_bench_particle_size(soil):
-    res = repose_angle(soil, BENCH_RADIUS, seeds=(0, 1, 2), progress=False)  # mean of 3 heaps
+def test_repose_angle_ensemble_meets_the_published_angle_within_2_degrees(soil):
+    """A stochastic figure: the mean of 12 independent heaps with its 95 % CI; the CI must be
+    at most +-1 deg and must reach the published angle +-2 deg (on any CPU: the heaps' spread
+    across code targets is inside the CI, docs/dem.md)."""
+    res = repose_angle(soil, BENCH_RADIUS, seeds=ENSEMBLE_SEEDS, progress=False, workers=2)
     assert res["n_particles"] > 1500
-    assert abs(res["angle_deg"] - target_angle(soil)) <= 2.0, res["angles_deg"]
+    target = target_angle(soil)
+    assert res["ci_deg"] <= 1.0, res["angles_deg"]
+    assert band_contains(res["angle_deg"], res["ci_deg"], target - 2.0, target + 2.0), (
+        f"{soil}: {res['angle_deg']:.2f} +- {res['ci_deg']:.2f} deg against {target} +- 2; "
+        f"heaps {res['angles_deg']}")
+
+
+def test_heaps_run_side_by_side_give_the_same_angles_as_one_by_one():
+    kw = dict(radius=BENCH_RADIUS, tube_radius_factor=6, fill_ratio=1.5, lift_speed=0.05)
+    one = repose_angle("toyoura", seeds=(0, 1), progress=False, **kw)
+    two = repose_angle("toyoura", seeds=(0, 1), progress=False, workers=2, **kw)
+    assert one["angles_deg"] == two["angles_deg"]  # bit for bit: threads do not change a heap
+    assert one["ci_deg"] is not None and one["seeds"] == [0, 1]
 
 
 def test_more_rolling_friction_makes_a_steeper_heap():

@@ -16,14 +16,30 @@ SLIDE_LIMIT_TOL = 0.5e-3
 REST_SPEED = 1e-4
 
 
+RISES_ON_A_STEEP_FLOOR = pytest.mark.xfail(strict=True, reason=(
+    "known, open: the palm welded level on the rigid 35-deg floor rises by up to 19 mm in the "
+    "first 0.1 s of the fast rise (sinkage curve not monotone), with or without a 1 s preload "
+    "hold; MuJoCo's soft contacts under folding fingers, not seen on sand or on the universal joint"))
+
+
+@pytest.mark.parametrize("wrist", ["universal", "rigid"])
 @pytest.mark.parametrize("slope,peak", [(0.0, 66.0), (0.0, 132.0), (35.0, 66.0), (35.0, 132.0)])
-def test_fast_entry_on_rigid_floor_is_stable_and_comes_to_rest(slope, peak):
-    bench = GripperBench(slope_deg=slope)
+def test_fast_entry_on_rigid_floor_is_stable_and_comes_to_rest(slope, peak, wrist, request):
+    if wrist == "rigid" and slope > 0:
+        request.applymarker(RISES_ON_A_STEEP_FLOOR)
+    bench = GripperBench(slope_deg=slope, wrist=wrist)
     r = bench.run_fast(FastEntry(bench.law(peak=peak)))
     assert np.all(np.isfinite(r.curve.sinkage_m))
     assert r.max_limit_violation_rad <= HINGE_LIMIT_TOL
     assert r.max_limit_violation_m <= SLIDE_LIMIT_TOL
-    assert r.palm_speed_end < REST_SPEED
+    if wrist == "rigid" and slope > 0:
+        # held level on a steep floor the uphill fingers are still folding when the ramp
+        # ends (0.4 mm/s at 35 deg, 66 N); held at the peak they stop within 3 s
+        for _ in range(int(3.0 / bench.model.opt.timestep)):
+            mujoco.mj_step(bench.model, bench.data)
+        assert bench.palm_speed < REST_SPEED
+    else:
+        assert r.palm_speed_end < REST_SPEED
     assert r.curve.load_N[-1] == pytest.approx(peak)
     # compliance of the fingers only: a few mm, growing with the load
     assert 0.5e-3 < r.sinkage_m < 20e-3
@@ -106,7 +122,7 @@ def test_free_mount_makes_the_ground_carry_the_load_laws_downslope_part():
     # on the free mount nothing but the ground holds the palm across the load axis: at rest
     # on a 25-deg slope the floor's reaction is vertical (the study's load law as a net
     # force), its along-slope part sin(25 deg) of the whole
-    bench = GripperBench(slope_deg=25.0, mount="free")
+    bench = GripperBench(slope_deg=25.0, mount="free", wrist="universal")
     r = bench.run_slow(SlowEntry(bench.law(peak=66.0)))
     total = _floor_reaction(bench)
     weight = 66.0 + bench.gripper_mass * bench.gravity
@@ -142,7 +158,7 @@ def test_the_floors_reaction_passes_through_a_raised_wrist_pivot():
     # the load acts through the universal joint's centre and the joint carries no moment about
     # its two axes, so at rest the floor's reaction and the gripper's weight balance about the
     # pivot, not about the palm centre 100 mm below it (about the vertical the turret holds)
-    bench = GripperBench(slope_deg=25.0, pivot_height=0.1)
+    bench = GripperBench(slope_deg=25.0, pivot_height=0.1, wrist="universal")
     r = bench.run_slow(SlowEntry(bench.law(peak=66.0)))
     m, d = bench.model, bench.data
     pivot = d.xanchor[m.joint("wrist_pitch").id]

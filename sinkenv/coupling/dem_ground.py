@@ -101,8 +101,10 @@ class DEMGround:
                              f"{g_model} m/s^2")
         if self.bed.info.get("slope_failed"):
             raise SlopeFailure(
-                f"the {spec.soil} bed failed when tilted to {spec.slope_deg:g} deg (surface "
-                f"run-out {self.bed.info.get('runout_diameters', float('nan')):.1f} particle "
+                f"the {spec.soil} bed (seed {spec.seed}) failed when tilted to "
+                f"{spec.slope_deg:g} deg: its surface still flows at the end of the rest "
+                f"({self.bed.info.get('surface_speed_mm_s', float('nan')):.3g} mm/s; run-out "
+                f"{self.bed.info.get('runout_diameters', float('nan')):.1f} particle "
                 "diameters): the slope exceeds what the sand holds")
         self.engine = self.bed.engine(**self.engine_kw)
         dt_mj = self.substeps * self.engine.dt
@@ -241,4 +243,7 @@ class DEMGround:
                 "dem_dt_s": float(self.engine.dt) if self.engine is not None else None,
                 "packing_bulk": info.get("packing_bulk"),
                 "max_geom_depth_ratio": self.max_depth_ratio, "clipped": self.clipped(),
-                "slope_failed": bool(info.get("slope_failed", False))}
+                "slope_failed": bool(info.get("slope_failed", False)),
+                "runout_diameters": info.get("runout_diameters"),
+                "surface_speed_mm_s": info.get("surface_speed_mm_s"),
+                "bed_seed": int(self.bed.spec.seed)}

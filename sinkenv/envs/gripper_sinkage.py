@@ -17,9 +17,9 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from sinkenv.backends import FOOTSTEP_BACKENDS, footstep_model
-from sinkenv.constants import (BENCH_PEAK_LOAD, GRAVITY, LEGS_IN_STANCE, PIVOT_HEIGHT_MAX, PRELOAD,
-                               ROBOT_MASS, WRIST_STIFFNESS_MAX, gravity_value)
-from sinkenv.mjcf_build import MOUNTS
+from sinkenv.constants import (BENCH_PEAK_LOAD, GRAVITY, LEGS_IN_STANCE, PRELOAD, ROBOT_MASS,
+                               gravity_value)
+from sinkenv.restraint import check_restraint
 from sinkenv.validation import check_finite, check_range
 
 #: soils the environment knows (the same as :data:`sinkenv.soils.SOILS`, which imports numba)
@@ -182,8 +182,9 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     |---------------------|--------------------|-----------------|-------------|
     | `backend`           | str                | `"bekker"`      | sinkage backend: `"bekker"` (closed form, microseconds), `"rft"` or `"dem"` (the MuJoCo gripper on a resistive-force or DEM bed; seconds to minutes a step) |
     | `mount`             | str                | `"turret"`      | how the `rft`/`dem` gripper is held across the load axis: `"turret"` (the bench's) or `"free"` (nothing but the ground holds it sideways, as under a walking robot's foot); README, "How the load is held" |
-    | `pivot_height_mm`   | float              | `0`             | the wrist's universal joint this far above the palm centre, [0, 250] mm (`rft`/`dem`); README, "The wrist's pivot" |
-    | `wrist_stiffness`   | float              | `0`             | a torsional spring holding the palm level on each wrist hinge, [0, 1e5] N m/rad (`rft`/`dem`; 0: the universal joint free); README, "The wrist held level" |
+    | `wrist`             | str                | `"rigid"`       | how the `rft`/`dem` palm hangs from the turret: `"rigid"` (welded, the bench as built) or `"universal"` (the study's universal joint at the palm centre) |
+    | `pivot_height_mm`   | float              | `0`             | with `wrist="universal"`: the joint this far above the palm centre, [0, 250] mm (`rft`/`dem`) |
+    | `wrist_stiffness`   | float              | `0`             | with `wrist="universal"`: a torsional spring on each wrist hinge, [0, 1e5] N m/rad (`rft`/`dem`; 0: the joint free) |
     | `soil`              | str                | `"random"`      | `"toyoura"`, `"regolith"` or `"random"` (drawn per episode) |
     | `gravity`           | str or float       | `"earth"`       | `"earth"`, `"moon"`, `"mars"`, a value in [0.1, 100] m/s^2, or `"random"` (a preset per episode) |
     | `slope_range`       | (float, float)     | `(0, 40)`       | candidate slopes, deg, within [0, 45] |
@@ -229,7 +230,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                 "render_fps": 4}
 
     def __init__(self, backend: str = "bekker", mount: str = "turret", pivot_height_mm: float = 0.0,
-                 wrist_stiffness: float = 0.0, soil: str = "random", gravity: str | float = "earth",
+                 wrist_stiffness: float = 0.0, wrist: str = "rigid", soil: str = "random", gravity: str | float = "earth",
                  slope_range: tuple[float, float] = (0.0, 40.0), robot_mass: float = ROBOT_MASS,
                  legs_in_stance: int = LEGS_IN_STANCE, load_jitter: float = 0.1,
                  step_speed_range: tuple[float, float] = (0.0, 1.0), max_steps: int = 50,
@@ -241,7 +242,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                  render_mode: str | None = None, width: int = 480, height: int = 360):
         EzPickle.__init__(
             self, backend=backend, mount=mount, pivot_height_mm=pivot_height_mm,
-            wrist_stiffness=wrist_stiffness, soil=soil,
+            wrist_stiffness=wrist_stiffness, wrist=wrist, soil=soil,
             gravity=gravity, slope_range=slope_range,
             robot_mass=robot_mass, legs_in_stance=legs_in_stance, load_jitter=load_jitter,
             step_speed_range=step_speed_range, max_steps=max_steps, n_candidates=n_candidates,
@@ -262,18 +263,13 @@ class GripperSinkageEnv(gym.Env, EzPickle):
             g = check_range("gravity", gravity_value(gravity), *GRAVITY_LIMIT, "m/s^2")
             self._gravity_choices = (g,)
         self.backend = backend
-        if not isinstance(mount, str) or mount not in MOUNTS:
-            raise ValueError(f"mount must be one of {MOUNTS}, got {mount!r}")
-        self.mount = mount
-        self.pivot_height_mm = check_range("pivot_height_mm", pivot_height_mm, 0.0,
-                                           1e3 * PIVOT_HEIGHT_MAX, "mm")
-        self._pivot_height = 1e-3 * self.pivot_height_mm or None  # 0: the design's palm centre
-        self.wrist_stiffness = check_range("wrist_stiffness", wrist_stiffness, 0.0,
-                                           WRIST_STIFFNESS_MAX, "N m/rad")
-        if backend == "bekker" and (mount != "turret" or self._pivot_height or self.wrist_stiffness):
-            raise ValueError(f"mount {mount!r}, pivot_height_mm {pivot_height_mm!r} and "
-                             f"wrist_stiffness {wrist_stiffness!r} need a simulated gripper "
-                             "(backend 'rft' or 'dem'): the bekker backend is a closed-form plate")
+        pivot, stiffness = check_restraint(backend, mount, wrist, pivot_height_mm or None,
+                                           wrist_stiffness or None, pivot_name="pivot_height_mm",
+                                           pivot_unit="mm", pivot_scale=1e-3)
+        self.mount, self.wrist = mount, wrist
+        self.pivot_height_mm = 0.0 if pivot is None else 1e3 * pivot
+        self._pivot_height = pivot  # None: the design's palm centre
+        self.wrist_stiffness = 0.0 if stiffness is None else stiffness
         self.soil = soil
         self.gravity = gravity
         self.slope_range = _check_pair("slope_range", slope_range, *SLOPE_LIMIT_DEG, "deg")
@@ -529,7 +525,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         """The ``rft``/``dem`` footstep backend on ``soil``, held by this env's mount, pivot and
         wrist spring."""
         return footstep_model(self.backend, soil, self.mount, self._pivot_height,
-                              self.wrist_stiffness or None)
+                              self.wrist_stiffness or None, self.wrist)
 
     def oracle_sinkage_mm(self, candidate_index: int, speed: float) -> float:
         """Sinkage (mm) the backend gives this step on candidate ``candidate_index`` at entry

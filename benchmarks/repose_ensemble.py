@@ -1,0 +1,149 @@
+"""The angle of repose as an ensemble: many heaps (seeds), mean and 95 % CI, per code target.
+
+Each heap is one sample of a chaotic process: its angle depends on the seed and on the
+rounding of the compiled code (numba compiles for the host CPU; ``NUMBA_CPU_NAME=generic``
+compiles other code for the same source on the same machine). This script runs heaps one by
+one, writes every finished heap into the JSON at once (atomically; a rerun skips the seeds
+already there, so an interrupted ensemble resumes), and prints the mean with its CI. The
+record is keyed by the code target (``NUMBA_CPU_NAME`` or ``host``) and the rolling friction.
+
+    python benchmarks/repose_ensemble.py --soil toyoura --seeds 0-15 \
+        --json benchmarks/results/repose_ensemble.json
+    NUMBA_CPU_NAME=generic python benchmarks/repose_ensemble.py --soil toyoura --seeds 0-15 ...
+
+``--plot`` draws every target's heaps and mean +- CI against the published angle.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from sinkenv.io import write_json_atomic
+from sinkenv.stats import mean_ci
+
+
+def seed_list(text: str) -> list[int]:
+    """``"0-15"`` or ``"0,1,2"`` (or a mix) as a list of seeds."""
+    out: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        if "-" in part:
+            a, b = (int(x) for x in part.split("-"))
+            out.extend(range(a, b + 1))
+        elif part:
+            out.append(int(part))
+    return out
+
+
+def target_name() -> str:
+    """The code target: ``NUMBA_CPU_NAME`` (+ features) or ``host`` (numba's default)."""
+    name = os.environ.get("NUMBA_CPU_NAME", "host")
+    feats = os.environ.get("NUMBA_CPU_FEATURES")
+    return f"{name}[{feats}]" if feats else name
+
+
+def record(path: Path, key: str, run: dict, seed: str) -> dict:
+    """Merge one heap into the table on disk under a lock (two targets may run side by
+    side, each with ``NUMBA_NUM_THREADS=1``), written atomically; returns the merged table."""
+    import fcntl
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.with_suffix(".lock"), "w") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        table = json.loads(path.read_text()) if path.is_file() else {"runs": {}}
+        disk = table["runs"].setdefault(key, {k: v for k, v in run.items() if k != "heaps"}
+                                        | {"heaps": {}})
+        disk["heaps"][seed] = run["heaps"][seed]
+        disk.update(summarize([h["angle_deg"] for h in disk["heaps"].values()]))
+        write_json_atomic(path, table)
+        fcntl.flock(fh, fcntl.LOCK_UN)
+    return table
+
+
+def summarize(angles: list[float]) -> dict:
+    mean, ci = mean_ci(angles)
+    return {"n": len(angles), "mean_deg": mean, "ci_deg": ci}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")
+    ap.add_argument("--seeds", type=seed_list, default=seed_list("0-15"))
+    ap.add_argument("--rolling-friction", type=float, default=None)
+    ap.add_argument("--json", type=Path, default=Path("benchmarks/results/repose_ensemble.json"))
+    ap.add_argument("--plot", type=Path, default=None)
+    ap.add_argument("--plot-only", action="store_true")
+    args = ap.parse_args(argv)
+
+    import numba
+
+    from sinkenv.repose import repose_angle, target_angle
+    from sinkenv.soils import soil_material
+
+    table = json.loads(args.json.read_text()) if args.json.is_file() else {"runs": {}}
+    mur = (args.rolling_friction if args.rolling_friction is not None
+           else soil_material(args.soil, 0.004).rolling_friction)
+    key = f"{args.soil}|mu_r={mur:.6g}|{target_name()}"
+    run = table["runs"].setdefault(key, {"soil": args.soil, "rolling_friction": mur,
+                                         "target": target_name(), "heaps": {}})
+    if not args.plot_only:
+        todo = [s for s in args.seeds if str(s) not in run["heaps"]]
+        for s in tqdm(todo, desc=f"heaps {key}", unit="heap"):
+            t0 = time.perf_counter()
+            res = repose_angle(args.soil, 0.004, (s,), rolling_friction=mur, progress=False)
+            run["heaps"][str(s)] = {"angle_deg": res["angle_deg"],
+                                    "wall_s": time.perf_counter() - t0,
+                                    "numba_threads": numba.get_num_threads(),
+                                    "machine": platform.processor() or platform.machine(),
+                                    "date": time.strftime("%Y-%m-%d")}
+            table = record(args.json, key, run, str(s))  # kept as soon as it is done
+    for k, r in sorted(table["runs"].items()):
+        a = [h["angle_deg"] for h in r["heaps"].values()]
+        if len(a) >= 2:
+            m, ci = mean_ci(a)
+            print(f"{k}: {len(a)} heaps, {m:.2f} +- {ci:.2f} deg (95 % CI; target "
+                  f"{target_angle(r['soil']):.0f}; single heaps {min(a):.2f} to {max(a):.2f})")
+    if args.plot:
+        plot(table, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def plot(table: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from sinkenv.repose import target_angle
+
+    runs = sorted(table["runs"].items())
+    fig, ax = plt.subplots(figsize=(7, 0.9 + 0.7 * len(runs)))
+    for i, (k, r) in enumerate(runs):
+        a = [h["angle_deg"] for h in r["heaps"].values()]
+        ax.plot(a, [i] * len(a), "o", color="0.6", ms=4, zorder=1)
+        if len(a) >= 2:
+            m, ci = mean_ci(a)
+            ax.errorbar([m], [i], xerr=[ci], fmt="D", color="C0", capsize=4, zorder=2)
+    soils = {r["soil"] for _, r in runs}
+    for s in soils:
+        t = target_angle(s)
+        ax.axvspan(t - 2, t + 2, color="C2", alpha=0.15, label=f"{s}: published {t:g} +- 2 deg")
+        ax.axvline(t, color="C2")
+    ax.set_yticks(range(len(runs)), [k.replace("|", "\n", 1) for k, _ in runs], fontsize=7)
+    ax.set_xlabel("angle of repose, deg (grey: single heaps; blue: mean +- 95 % CI)")
+    ax.legend(loc="upper left", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
