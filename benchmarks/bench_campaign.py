@@ -29,7 +29,7 @@ from tqdm import tqdm
 
 from sinkenv.bench import BenchCase, format_table
 from sinkenv.bench_sim import SlopeFailure
-from sinkenv.io import update_json_locked
+from sinkenv.io import provenance, update_json_locked
 
 HERE = Path(__file__).resolve().parent
 
@@ -82,6 +82,7 @@ def main(argv=None) -> int:
             d = {"slope_deg": case.slope_deg, "entry": case.entry, "mount": case.mount,
                  "error": f"{type(exc).__name__}: {exc}"}
         d["total_wall_s"] = time.perf_counter() - t0
+        d["provenance"] = provenance()
         done = update_json_locked(path, lambda t: t.setdefault("cases", {}).__setitem__(key, d))
         tqdm.write(f"{key}: {d.get('sinkage_mm', d.get('error'))}")
     report(done["cases"], args.out)

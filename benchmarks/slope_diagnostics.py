@@ -133,6 +133,10 @@ from sinkenv.mjcf_build import MOUNTS
 from sinkenv.reference import bench_sinkage
 
 HERE = Path(__file__).resolve().parent
+#: these studies are the record of the study's universal joint on one bed (seed 0), measured
+#: before the rigid wrist and the 3-bed ensemble became the defaults; they keep that set-up
+STUDY_WRIST = "universal"
+STUDY_SEEDS = (0,)
 
 
 def swapped_bed(slope: float, rolling_friction: float | None, settings: DEMSettings,
@@ -169,12 +173,13 @@ def slow_run(bed: Bed, slope: float, dx: float = 0.0, mount: str = "turret",
     import mujoco
 
     bench = GripperBench(slope, 9.81, ground=DEMGround(bed, offset=(dx, 0.0)), mount=mount,
-                         pivot_height=pivot_height, wrist_stiffness=wrist_stiffness)
+                         pivot_height=pivot_height, wrist_stiffness=wrist_stiffness,
+                         wrist=STUDY_WRIST)
     if lateral_stiffness:
         for name in ("wrist_x", "wrist_y"):
             j = mujoco.mj_name2id(bench.model, mujoco.mjtObj.mjOBJ_JOINT, name)
             bench.model.jnt_stiffness[j] = lateral_stiffness  # about qpos_spring 0: the axis
-    law = SlowEntry(bench.law(peak=66.0)).compressed(DEMSettings().time_compression)
+    law = SlowEntry(bench.law(peak=66.0)).compressed(DEMSettings(seeds=STUDY_SEEDS).time_compression)
     return bench, bench.run_slow(law)
 
 
@@ -202,7 +207,7 @@ def slow_case_on(bed: Bed, slope: float, out: dict, t0: float, mount: str = "tur
 def rolling_case(slope: float, value: str, rest: bool = False) -> dict:
     """Slow-entry sinkage at 66 N on the central footprint with mu_r = ``value`` (or, with
     ``rest``, the tilted bed rested ``value`` seconds)."""
-    settings = DEMSettings()
+    settings = DEMSettings(seeds=STUDY_SEEDS)
     v = None if value == "default" else float(value)
     t0 = time.perf_counter()
     bed = swapped_bed(slope, None if rest else v, settings, v if rest else None)
@@ -218,7 +223,7 @@ def tiltback_case(slope: float, value: str) -> dict:
     fill tilted to ``value`` degrees and back before its rest (``slope`` 0), or, at a slope,
     on the campaign's bed of that slope rebuilt the same way (a check: it must reproduce the
     campaign)."""
-    settings = DEMSettings()
+    settings = DEMSettings(seeds=STUDY_SEEDS)
     via = float(value)
     t0 = time.perf_counter()
     bed = swapped_bed(slope, None, settings, via=via if slope == 0.0 else 0.0)
@@ -263,7 +268,7 @@ def steep_case(slope: float, value: str) -> dict:
     (:data:`STANDING_SPEED`) whatever the surface's run-out."""
     rest_s, mount, pivot_mm, wrist = steep_options(value)
     t0 = time.perf_counter()
-    bed = swapped_bed(slope, None, DEMSettings(), rest_time=rest_s)
+    bed = swapped_bed(slope, None, DEMSettings(seeds=STUDY_SEEDS), rest_time=rest_s)
     v99 = float(np.quantile(np.linalg.norm(bed.vel, axis=1), 0.99))
     standing = v99 < STANDING_SPEED
     out = {"slope_deg": slope, "rest_time_s": rest_s, "mount": mount, "pivot_height_mm": pivot_mm,
@@ -288,7 +293,7 @@ def lateral_case(slope: float, value: str) -> dict:
     if not k > 0.0:
         raise ValueError(f"lateral: stiffness must be > 0 N/m, got {value!r}")
     t0 = time.perf_counter()
-    bed = prepare_bed(DEMSettings().bed_spec("toyoura", slope, 9.81))
+    bed = prepare_bed(DEMSettings(seeds=STUDY_SEEDS).bed_spec("toyoura", slope, 9.81))
     try:
         bench, res = slow_run(bed, slope, mount="free", lateral_stiffness=k)
     except SlopeFailure as exc:
@@ -333,7 +338,7 @@ def pivot_case(slope: float, value: str) -> dict:
     final tilt about the slope's axis on each footprint."""
     h, entry = pivot_options(value)
     t0 = time.perf_counter()
-    case = BenchCase(slope_deg=slope, entry=entry, backend="dem", dem=DEMSettings(),
+    case = BenchCase(wrist=STUDY_WRIST, slope_deg=slope, entry=entry, backend="dem", dem=DEMSettings(seeds=STUDY_SEEDS),
                      pivot_height=1e-3 * h)
     try:
         sinks, pitch = footprint_tilts(case)
@@ -357,7 +362,7 @@ def wrist_case(slope: float, value: str) -> dict:
     if not k > 0.0:  # 0 would be the free universal joint, the campaign's
         raise ValueError(f"wrist: stiffness must be > 0 N m/rad, got {value!r}")
     t0 = time.perf_counter()
-    case = BenchCase(slope_deg=slope, entry=entry, backend="dem", wrist_stiffness=k)
+    case = BenchCase(wrist=STUDY_WRIST, slope_deg=slope, entry=entry, backend="dem", wrist_stiffness=k)
     try:
         sinks, pitch = footprint_tilts(case)
     except SlopeFailure as exc:
@@ -378,9 +383,9 @@ def forces_case(slope: float, value: str) -> dict:
     each phalanx rank (1 at the palm to 4 at the tip), and the palm's tilt."""
     import mujoco
 
-    settings = DEMSettings(footprints=(float(value) * 1e-3,))
+    settings = DEMSettings(seeds=STUDY_SEEDS, footprints=(float(value) * 1e-3,))
     t0 = time.perf_counter()
-    case = BenchCase(slope_deg=slope, entry="slow", backend="dem", dem=settings)
+    case = BenchCase(wrist=STUDY_WRIST, slope_deg=slope, entry="slow", backend="dem", dem=settings)
     bench, res = case.simulate(False, settings.footprints[0])
     m, d = bench.model, bench.data
     rot = bench.ground.R  # bed -> world
@@ -406,7 +411,7 @@ def stability_case(slope: float, value: str) -> dict:
     grain diameters, against :data:`sinkenv.beds.FAILURE_RUNOUT`. ``value`` is unused
     ("default": the campaign's settings)."""
     t0 = time.perf_counter()
-    bed = prepare_bed(DEMSettings().bed_spec("toyoura", slope, 9.81))
+    bed = prepare_bed(DEMSettings(seeds=STUDY_SEEDS).bed_spec("toyoura", slope, 9.81))
     return {"slope_deg": slope, "runout_diameters": bed.info["runout_diameters"],
             "slope_failed": bed.info["slope_failed"], "packing_bulk": bed.info["packing_bulk"],
             "wall_s": time.perf_counter() - t0}
@@ -417,7 +422,7 @@ def finegrain_case(slope: float, value: str) -> dict:
     radius ``value`` mm with the campaign's law and preparation held fixed (mu_r 0.314, E x0.1,
     fill friction 1.5, load law x10): the gripper itself at finer grains than the
     convergence study's 3.3 mm (whose bed keeps the calibrated values too)."""
-    settings = DEMSettings()
+    settings = DEMSettings(seeds=STUDY_SEEDS)
     t0 = time.perf_counter()
     spec = BedSpec(radius=float(value) * 1e-3, slope_deg=slope, young_scale=settings.young_scale,
                    fill_friction=1.5, rolling_friction=0.314, box=settings.box,
@@ -432,9 +437,9 @@ def finegrain_case(slope: float, value: str) -> dict:
 def packing_case(slope: float, value: str) -> dict:
     """Slow-entry sinkage at 66 N on the central footprint of a bed filled with fill
     friction ``value``."""
-    settings = DEMSettings(fill_friction=float(value), footprints=(0.0,))
+    settings = DEMSettings(seeds=STUDY_SEEDS, fill_friction=float(value), footprints=(0.0,))
     t0 = time.perf_counter()
-    case = BenchCase(slope_deg=slope, entry="slow", backend="dem", dem=settings)
+    case = BenchCase(wrist=STUDY_WRIST, slope_deg=slope, entry="slow", backend="dem", dem=settings)
     try:
         res = case.run()
     except SlopeFailure as exc:

@@ -97,7 +97,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     print(format_table(results))
     dicts = [r.as_dict() for r in results]
     if args.json:
-        write_json_atomic(args.json, {"cases": dicts, "failed": failed})
+        from sinkenv.io import provenance
+
+        write_json_atomic(args.json, {"cases": dicts, "failed": failed,
+                                      "provenance": provenance()})
         print(f"wrote {args.json}")
     if args.plot:
         from sinkenv.plots import plot_load_sinkage

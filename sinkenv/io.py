@@ -19,6 +19,29 @@ def git_commit() -> str | None:
         return None
 
 
+def provenance() -> dict:
+    """Where a stochastic figure was computed: the DEM's histories depend on the CPU target
+    numba compiled for, the thread count (not the results: the kernels are bit-identical
+    across threads) and the package versions, so results record them."""
+    import os
+    import platform
+
+    import numba
+    import numpy
+
+    cpu = platform.processor() or ""
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")), cpu)
+    except OSError:
+        pass
+    return {"commit": git_commit(), "cpu": cpu, "machine": platform.machine(),
+            "numba_cpu_name": os.environ.get("NUMBA_CPU_NAME", "host"),
+            "numba_cpu_features": os.environ.get("NUMBA_CPU_FEATURES"),
+            "numba_threads": numba.get_num_threads(), "numba": numba.__version__,
+            "numpy": numpy.__version__, "python": platform.python_version()}
+
+
 def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to a temporary file beside ``path``, fsync, then rename over ``path``."""
     path = Path(path)

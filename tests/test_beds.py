@@ -6,7 +6,8 @@ import warnings
 import numpy as np
 import pytest
 
-from sinkenv.beds import BedSpec, build_bed, cache_path, prepare_bed
+from sinkenv.beds import FLOW_WINDOW, BedSpec, build_bed, cache_path, prepare_bed
+from sinkenv.slope_verdict import SLUMP_MAX_DEG, slope_failure, surface_slump_deg
 
 SMALL = dict(radius=0.004, box=(0.12, 0.09), depth=0.04, seed=3)
 
@@ -81,16 +82,33 @@ def test_flat_and_tilted_beds_rest_equally_long_from_one_struck_off_bed(flat_bed
     tilted = prepare_bed(BedSpec(**SMALL, slope_deg=10.0), cache_dir=cache)
     base = prepare_bed(BedSpec(**SMALL, rest_time=0.0), cache_dir=cache)
     for bed in (flat, tilted):
-        assert bed.info["rest"]["time"] == pytest.approx(bed.spec.rest_time, abs=0.011)
+        # the rest runs in two parts: to the last FLOW_WINDOW, then that window (the surface's
+        # speed is measured over it); info["rest"] records the first part
+        rested = bed.info["rest"]["time"] + FLOW_WINDOW
+        assert rested == pytest.approx(bed.spec.rest_time, abs=0.011)
         assert bed.info["n_filled"] == base.info["n_filled"] and bed.n == base.n
     assert "rest" not in base.info
 
 
 def test_slope_beyond_the_repose_angle_is_reported_as_a_failure(flat_bed):
+    """60 deg: the sand runs down and piles against the downhill wall (it may have stopped by
+    the end of the rest, but its surface leans back: slumped); 10 deg stands as prepared."""
     steep = build_bed(BedSpec(**SMALL, slope_deg=60.0))
-    assert steep.info["slope_failed"] and steep.info["runout_diameters"] > 2.0
+    assert steep.info["runout_diameters"] > 2.0
+    assert surface_slump_deg(steep.pos, steep.radius, steep.spec.box) > SLUMP_MAX_DEG
+    assert slope_failure(steep) is not None
     gentle = build_bed(BedSpec(**SMALL, slope_deg=10.0))
-    assert not gentle.info["slope_failed"]
+    assert not gentle.info["slope_failed"] and slope_failure(gentle) is None
+    assert abs(surface_slump_deg(gentle.pos, gentle.radius, gentle.spec.box)) < SLUMP_MAX_DEG
+
+
+def test_a_bed_that_still_flows_is_a_failure_whatever_its_surface():
+    from sinkenv.beds import Bed
+
+    flowing = Bed(BedSpec(**SMALL, slope_deg=35.0), np.zeros((1, 3)), np.zeros((1, 3)),
+                  np.zeros((1, 3)), np.full(1, 0.004),
+                  info={"slope_failed": True, "surface_speed_mm_s": 12.0, "runout_diameters": 3.0})
+    assert "still flows" in slope_failure(flowing)
 
 
 def _prepare(cache):

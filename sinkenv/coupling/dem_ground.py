@@ -40,6 +40,7 @@ import numpy as np
 
 from sinkenv.beds import Bed, BedSpec, prepare_bed
 from sinkenv.bench_sim import SimulationError, SlopeFailure
+from sinkenv.slope_verdict import slope_failure, surface_slump_deg
 from sinkenv.coupling.geom_contacts import GeomContacts
 from sinkenv.dem.errors import DEMBlowUpError
 from sinkenv.model import (GripperIndex, ModelError, body_com_velocities, ground_quat,
@@ -99,13 +100,11 @@ class DEMGround:
         if abs(g_model - spec.gravity) > 1e-9 * max(1.0, g_model):
             raise ValueError(f"bed gravity {spec.gravity} m/s^2 differs from the bench's "
                              f"{g_model} m/s^2")
-        if self.bed.info.get("slope_failed"):
-            raise SlopeFailure(
-                f"the {spec.soil} bed (seed {spec.seed}) failed when tilted to "
-                f"{spec.slope_deg:g} deg: its surface still flows at the end of the rest "
-                f"({self.bed.info.get('surface_speed_mm_s', float('nan')):.3g} mm/s; run-out "
-                f"{self.bed.info.get('runout_diameters', float('nan')):.1f} particle "
-                "diameters): the slope exceeds what the sand holds")
+        why = slope_failure(self.bed)
+        if why is not None:
+            raise SlopeFailure(f"the {spec.soil} bed (seed {spec.seed}) failed when tilted to "
+                               f"{spec.slope_deg:g} deg: {why}: the slope exceeds what the "
+                               "sand holds")
         self.engine = self.bed.engine(**self.engine_kw)
         dt_mj = self.substeps * self.engine.dt
         limit = max_stable_timestep(model)
@@ -245,5 +244,7 @@ class DEMGround:
                 "max_geom_depth_ratio": self.max_depth_ratio, "clipped": self.clipped(),
                 "slope_failed": bool(info.get("slope_failed", False)),
                 "runout_diameters": info.get("runout_diameters"),
+                "surface_slump_deg": surface_slump_deg(self.bed.pos, self.bed.radius,
+                                                       self.bed.spec.box),
                 "surface_speed_mm_s": info.get("surface_speed_mm_s"),
                 "bed_seed": int(self.bed.spec.seed)}
