@@ -89,6 +89,23 @@ def main(argv=None) -> int:
     return 0
 
 
+def scatter_table(cases: dict) -> None:
+    """The measured scatter of each ensemble case: the CI, the two variance components, and
+    the CI that other ensemble sizes would give (sinkenv.stats.predicted_ci)."""
+    from sinkenv.stats import predicted_ci
+
+    sizes = ((3, 3), (4, 2), (5, 1), (5, 3), (6, 2))
+    head = " ".join(f"{b}x{f}".rjust(6) for b, f in sizes)
+    print(f"{'case':>14} {'mean mm':>8} {'CI mm':>6} {'CI %':>5} {'sd bed':>6} {'sd fp':>6}  "
+          f"CI % of the mean at beds x footprints: {head}")
+    for k, c in cases.items():
+        if c.get("sinkage_ci_mm") is None or c.get("sd_bed_mm") is None:
+            continue
+        m, ci, sb, sf = c["sinkage_mm"], c["sinkage_ci_mm"], c["sd_bed_mm"], c["sd_footprint_mm"]
+        pred = " ".join(f"{100 * predicted_ci(sb, sf, b, f) / m:6.1f}" for b, f in sizes)
+        print(f"{k:>14} {m:8.2f} {ci:6.2f} {100 * ci / m:5.1f} {sb:6.2f} {sf:6.2f}  {'':>38}{pred}")
+
+
 def report(cases: dict, out: Path) -> None:
     from sinkenv.bench_sim import BenchResult, LoadCurve
     from sinkenv.plots import plot_gravity_comparison, plot_load_sinkage, plot_sinkage_vs_slope
@@ -111,6 +128,7 @@ def report(cases: dict, out: Path) -> None:
                                         **{k: c[k] for k in ("sinkage_ci_mm", "n_beds",
                                                               "footprints_per_bed") if k in c}}))
     print(format_table(rows))
+    scatter_table(ok)
     slow = [c for k, c in ok.items() if k.startswith("slow/")]
     fast = [c for k, c in ok.items() if k.startswith("fast/")]
     free = [c for k, c in ok.items() if k.startswith("free/slow/")]

@@ -25,6 +25,7 @@ from sinkenv.load_law import (FastEntry, SlowEntry, bench_increment, bench_peak_
                                bench_preload, bench_rate)
 from sinkenv.reference import bench_sinkage
 from sinkenv.soils import SOILS
+from sinkenv.progress import phase_bar
 from sinkenv.restraint import DEFAULT_WRIST, check_restraint, is_default_restraint
 from sinkenv.stats import nested_summary
 from sinkenv.validation import check_int, check_range
@@ -262,11 +263,23 @@ class BenchCase:
 
         by_seed: dict[int, list[BenchResult]] = {}
         failures: dict[int, str] = {}
-        for seed in self.dem.seeds:
-            try:
-                by_seed[seed] = [self.simulate(progress, dx, seed)[1] for dx in self.dem.footprints]
-            except SlopeFailure as exc:
-                failures[seed] = str(exc)
+        n = len(self.dem.seeds) * len(self.dem.footprints)
+        with phase_bar(n, f"{self.slope_deg:g} deg, {self.entry} entry", enabled=progress,
+                       unit="footprint") as bar:
+            for seed in self.dem.seeds:
+                runs: list[BenchResult] = []
+                try:
+                    for dx in self.dem.footprints:
+                        r = self.simulate(False, dx, seed)[1]
+                        runs.append(r)
+                        prep = r.extras.get("prepare_s", 0.0)
+                        bar.update(1, f"bed {seed}, x {1e3 * dx:+.0f} mm: "
+                                      f"{1e3 * r.sinkage_m:.2f} mm"
+                                      + (f" (bed ready in {prep:.0f} s)" if prep > 5.0 else ""))
+                    by_seed[seed] = runs
+                except SlopeFailure as exc:
+                    failures[seed] = str(exc)
+                    bar.update(len(self.dem.footprints) - len(runs), f"bed {seed}: slope failure")
         if not by_seed:
             raise SlopeFailure(f"every bed failed at {self.slope_deg:g} deg (seeds "
                                f"{list(failures)}): {next(iter(failures.values()))}")

@@ -7,7 +7,6 @@ import json
 import sys
 from pathlib import Path
 
-from tqdm import tqdm
 
 
 def _slopes(text: str) -> list[float]:
@@ -87,13 +86,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
                        wrist_stiffness=args.wrist_stiffness, wrist=args.wrist)
              for s in args.slopes]
     results, failed = [], []
-    for c in tqdm(cases, desc="bench", unit="case", disable=args.quiet):
+    for c in cases:
         try:
             results.append(c.run(progress=not args.quiet))
         except SlopeFailure as exc:  # reported, not a sinkage
             failed.append({"slope_deg": c.slope_deg, "entry": c.entry, "soil": c.soil,
                            "gravity": c.gravity, "slope_failed": True, "error": str(exc)})
-            tqdm.write(f"slope {c.slope_deg:g} deg: {exc}")
+            print(f"slope {c.slope_deg:g} deg: {exc}", file=sys.stderr)
     print(format_table(results))
     dicts = [r.as_dict() for r in results]
     if args.json:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from functools import lru_cache
 from pathlib import Path
 
 
@@ -82,3 +83,32 @@ def update_json_locked(path: str | Path, update) -> dict:
         finally:
             fcntl.flock(fh, fcntl.LOCK_UN)
     return obj
+
+
+def code_version() -> str:
+    """A hash of everything in the installed package that can change a result: every Python
+    source of ``sinkenv``, the MJCF model and the fitted models (``models/*.json``). Results
+    tables record it; a table never mixes rows of two versions (:mod:`sinkenv.sweep`)."""
+    return _code_version()
+
+
+@lru_cache(maxsize=None)
+def _code_version() -> str:
+    import hashlib
+    from importlib import resources
+
+    root = Path(__file__).resolve().parent
+    files = sorted(p for p in root.rglob("*.py") if "__pycache__" not in p.parts)
+    h = hashlib.sha256()
+    for p in files:
+        h.update(str(p.relative_to(root)).encode())
+        h.update(p.read_bytes())
+    for pkg, pattern in (("sinkenv.mjcf", "*.xml"), ("sinkenv.models", "*.json")):
+        try:
+            folder = Path(str(resources.files(pkg)))
+        except ModuleNotFoundError:
+            folder = root.parent / ("mjcf" if pkg.endswith("mjcf") else "models")
+        for p in sorted(folder.glob(pattern)):
+            h.update(p.name.encode())
+            h.update(p.read_bytes())
+    return h.hexdigest()[:16]

@@ -99,3 +99,11 @@ def agree(a: tuple[float, float], b: tuple[float, float]) -> bool:
     """Whether two (mean, CI half-width) figures agree: the difference of the means lies within
     the root sum of squares of the half-widths (two independent ensembles)."""
     return abs(a[0] - b[0]) <= math.hypot(a[1], b[1])
+
+
+def predicted_ci(sd_bed: float, sd_footprint: float, beds: int, footprints: int,
+                 level: float = CONFIDENCE) -> float:
+    """Half-width of the CI an ensemble of ``beds`` x ``footprints`` would have, given the two
+    measured variance components: ``t_{beds-1} sqrt(sd_bed^2 + sd_footprint^2 / F) / sqrt(B)``
+    (to choose the default ensemble by measurement)."""
+    return t_factor(beds, level) * math.sqrt(sd_bed**2 + sd_footprint**2 / footprints) / math.sqrt(beds)

@@ -11,7 +11,9 @@ sweep.
 
 Columns: the case (``key`` and its fields), ``status``, ``sinkage_mm``, ``wall_s``,
 ``max_geom_depth_ratio``, ``packing_bulk``, ``curve`` (the load-sinkage curve as JSON),
-``message``, ``worker`` (host:pid), ``finished_at``.
+``message``, ``worker`` (host:pid), ``finished_at``, ``code_version`` (:func:`sinkenv.io.code_version`:
+a hash of the package's sources, MJCF and fitted models). A sweep refuses to add rows to a
+table whose rows carry another code version (:class:`MixedVersionsError`): start a new file.
 
 The sweep is what calibrates the fast backends: ``python -m sinkenv.terramechanics.calibrate
 --sweep sweep.csv`` takes the DEM's 0-degree slow Toyoura case from it (:func:`bench_case`).
@@ -30,11 +32,16 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from sinkenv.io import write_bytes_atomic
+from sinkenv.io import code_version, write_bytes_atomic
 
 COLUMNS = ["key", "backend", "slope_deg", "entry", "soil", "gravity", "radius_mm", "seed",
            "status", "sinkage_mm", "wall_s", "max_geom_depth_ratio", "packing_bulk", "curve",
-           "message", "worker", "finished_at"]
+           "message", "worker", "finished_at", "code_version"]
+
+
+class MixedVersionsError(ValueError):
+    """A results table would hold rows of two code versions (their figures are not comparable:
+    another code gives the chaotic DEM another history, and may change the physics)."""
 
 
 @dataclass(frozen=True)
@@ -91,7 +98,7 @@ def run_case(case: SweepCase) -> dict:
         pass
     row = {**asdict(case), "key": case.key, "status": "ok", "sinkage_mm": "", "wall_s": "",
            "max_geom_depth_ratio": "", "packing_bulk": "", "curve": "", "message": "",
-           "worker": f"{socket.gethostname()}:{os.getpid()}"}
+           "worker": f"{socket.gethostname()}:{os.getpid()}", "code_version": code_version()}
     t0 = time.perf_counter()
     try:
         dem = replace(DEMSettings(), radius=1e-3 * case.radius_mm, seeds=(case.seed,))
@@ -116,9 +123,23 @@ STATUSES = ("ok", "slope_failure", "error")
 
 
 def _complete(row: dict) -> bool:
-    """A row written whole: every column present, a known status, a full time stamp."""
-    return (all(row.get(c) is not None for c in COLUMNS) and row["status"] in STATUSES
-            and len(row["finished_at"]) == 19)
+    """A row written whole: every column present (``code_version`` may be absent in tables
+    written before it existed: :func:`check_one_version` refuses those), a known status, a
+    full time stamp."""
+    return (all(row.get(c) is not None for c in COLUMNS if c != "code_version")
+            and row["status"] in STATUSES and len(row["finished_at"]) == 19)
+
+
+def check_one_version(rows: list[dict], path: Path, version: str | None = None) -> None:
+    """Refuse to extend a table of another code version (rows of a table written before the
+    column existed count as an unknown version)."""
+    version = version or code_version()
+    theirs = sorted({r.get("code_version") or "unknown" for r in rows})
+    if theirs and theirs != [version]:
+        raise MixedVersionsError(
+            f"{path} holds rows of code version {', '.join(theirs)}; this code is {version}: "
+            "a table must not mix versions (their DEM figures are not comparable). Write to "
+            "a new --out file, or move the old one aside to rerun every case.")
 
 
 def read_results(path: Path) -> list[dict]:
@@ -152,6 +173,7 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
     from tqdm import tqdm
 
     rows = read_results(path)
+    check_one_version(rows, path)
     done = {r["key"] for r in rows}
     todo = [c for c in cases if c.key not in done]
     if not todo:
@@ -180,7 +202,8 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
                                "sinkage_mm": "", "wall_s": "", "max_geom_depth_ratio": "",
                                "packing_bulk": "", "curve": "",
                                "message": f"worker: {type(exc).__name__}: {exc}", "worker": "",
-                               "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S")}
+                               "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S"),
+                               "code_version": code_version()}
                     rows.append(row)
                     _write(path, rows)
                     finished += 1

@@ -73,3 +73,12 @@ def test_bands_and_agreement():
     assert band_contains(34.0, float("nan"), 32.0, 36.0)
     assert agree((36.6, 0.8), (35.5, 0.8))
     assert not agree((36.6, 0.3), (35.0, 0.3))
+
+
+def test_the_predicted_ci_of_an_ensemble_size_follows_from_the_two_components():
+    from sinkenv.stats import predicted_ci
+
+    assert predicted_ci(0.0, 1.0, 3, 4) == pytest.approx(t_factor(3) * 0.5 / math.sqrt(3))
+    assert predicted_ci(1.0, 0.0, 5, 1) == pytest.approx(t_factor(5) / math.sqrt(5))
+    # more footprints cannot beat the bed-to-bed scatter; more beds can
+    assert predicted_ci(1.0, 1.0, 3, 100) > predicted_ci(1.0, 1.0, 6, 1)

@@ -82,3 +82,24 @@ def test_a_sweep_row_carries_its_curve_for_the_calibrations(local_ray, tmp_path)
     assert case["slope_deg"] == 0.0 and case["entry"] == "slow" and case["gravity"] == 9.81
     assert case["curve"]["load_N"][0] == 5.0 and case["curve"]["load_N"][-1] == 66.0
     assert case["curve"]["sinkage_mm"][-1] == pytest.approx(float(rows[0]["sinkage_mm"]))
+
+
+def test_a_sweep_refuses_to_mix_rows_of_another_code_version(tmp_path):
+    """A table is of one code version: rows of another (or of none, written before the column
+    existed) are refused before any case runs, naming the file and both versions."""
+    import csv
+
+    from sinkenv.io import code_version
+    from sinkenv.sweep import COLUMNS, MixedVersionsError
+
+    out = tmp_path / "old.csv"
+    (case,) = grid("bekker", [0.0], ["slow"], ["toyoura"], ["earth"], [4.0], [0])
+    row = {c: "" for c in COLUMNS} | {"key": "bekker|toyoura|earth|0|slow|4|1", "status": "ok",
+                                      "finished_at": "2026-12-17T08:00:00", "code_version": "0ld"}
+    with out.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLUMNS)
+        w.writeheader()
+        w.writerow(row)
+    with pytest.raises(MixedVersionsError, match=rf"old\.csv.*0ld.*{code_version()}"):
+        sweep([case], out, progress=False)
+    assert len(read_results(out)) == 1  # nothing run, nothing written
