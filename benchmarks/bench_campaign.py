@@ -96,14 +96,20 @@ def scatter_table(cases: dict) -> None:
 
     sizes = ((3, 3), (4, 2), (5, 1), (5, 3), (6, 2))
     head = " ".join(f"{b}x{f}".rjust(6) for b, f in sizes)
-    print(f"{'case':>14} {'mean mm':>8} {'CI mm':>6} {'CI %':>5} {'sd bed':>6} {'sd fp':>6}  "
-          f"CI % of the mean at beds x footprints: {head}")
+    print(f"{'case':>14} {'mean mm':>8} {'CI mm':>6} {'CI %':>5} {'sd bed':>6} {'sd fp':>6} "
+          f"{'wall/fp':>7} {'sim/fp':>6} {'holds':>5}  CI % of the mean at beds x footprints: {head}")
     for k, c in cases.items():
         if c.get("sinkage_ci_mm") is None or c.get("sd_bed_mm") is None:
             continue
         m, ci, sb, sf = c["sinkage_mm"], c["sinkage_ci_mm"], c["sd_bed_mm"], c["sd_footprint_mm"]
         pred = " ".join(f"{100 * predicted_ci(sb, sf, b, f) / m:6.1f}" for b, f in sizes)
-        print(f"{k:>14} {m:8.2f} {ci:6.2f} {100 * ci / m:5.1f} {sb:6.2f} {sf:6.2f}  {'':>38}{pred}")
+        n = len(c.get("samples", [])) or 1
+        wall, sim = c["wall_s"] / n, c["sim_time_s"] / n
+        tc = c.get("time_compression", 10.0)
+        # a slow entry's simulated time: the preload (t2), the ramps (0.2 s a level), the holds
+        fixed = (0.5 + 0.2 * (len(c["curve"]["load_N"]) - 1)) / tc if c["entry"] == "slow" else sim
+        print(f"{k:>14} {m:8.2f} {ci:6.2f} {100 * ci / m:5.1f} {sb:6.2f} {sf:6.2f} "
+              f"{wall:7.0f} {sim:6.2f} {100 * (1 - fixed / sim):4.0f}%  {'':>38}{pred}")
 
 
 def report(cases: dict, out: Path) -> None:

@@ -27,19 +27,7 @@ from tqdm import tqdm
 
 from sinkenv.io import write_json_atomic
 from sinkenv.stats import mean_ci
-
-
-def seed_list(text: str) -> list[int]:
-    """``"0-15"`` or ``"0,1,2"`` (or a mix) as a list of seeds."""
-    out: list[int] = []
-    for part in text.split(","):
-        part = part.strip()
-        if "-" in part:
-            a, b = (int(x) for x in part.split("-"))
-            out.extend(range(a, b + 1))
-        elif part:
-            out.append(int(part))
-    return out
+from sinkenv.validation import parse_seeds
 
 
 def target_name() -> str:
@@ -75,7 +63,7 @@ def summarize(angles: list[float]) -> dict:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")
-    ap.add_argument("--seeds", type=seed_list, default=seed_list("0-15"))
+    ap.add_argument("--seeds", type=parse_seeds, default=parse_seeds("0-15"))
     ap.add_argument("--rolling-friction", type=float, default=None)
     ap.add_argument("--json", type=Path, default=Path("benchmarks/results/repose_ensemble.json"))
     ap.add_argument("--plot", type=Path, default=None)

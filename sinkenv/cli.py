@@ -22,20 +22,12 @@ def _slopes(text: str) -> list[float]:
 
 
 def _seeds(text: str) -> list[int]:
-    """``0,1,2`` or ``0-4`` (or a mix) as a list of distinct seeds."""
-    out: list[int] = []
+    from sinkenv.validation import parse_seeds
+
     try:
-        for part in (w.strip() for w in text.split(",")):
-            if "-" in part:
-                a, b = (int(x) for x in part.split("-"))
-                out.extend(range(a, b + 1))
-            elif part:
-                out.append(int(part))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--seeds must be integers like 0,1,2 or 0-4, got {text!r}") from None
-    if not out:
-        raise argparse.ArgumentTypeError("--seeds must hold at least one seed")
-    return out
+        return parse_seeds(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _words(text: str) -> list[str]:
@@ -203,7 +195,8 @@ def _cmd_repose(args: argparse.Namespace) -> int:
     res = repose_angle(args.soil, radius, tuple(args.seeds), rolling_friction=args.rolling_friction,
                        progress=not args.quiet, tube_radius_factor=args.tube_radius_factor,
                        fill_ratio=args.fill_ratio)
-    print(f"{res['soil']}: angle of repose {res['angle_deg']:.2f} deg (target {res['target_deg']:.0f}; "
+    ci = f" +- {res['ci_deg']:.2f} (95 % CI over {len(res['angles_deg'])} heaps)" if res["ci_deg"] else ""
+    print(f"{res['soil']}: angle of repose {res['angle_deg']:.2f}{ci} deg (target {res['target_deg']:.0f}; "
           f"lifting cylinder, {res['n_particles']} particles of {res['particle_radius_mm']:g} mm radius, "
           f"mu_r = {res['rolling_friction']:.3g}, {res['wall_s']:.1f} s)")
     runs = res.pop("runs")
@@ -293,8 +286,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("repose", help="angle of repose by the lifting-cylinder test")
     rp.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")
     rp.add_argument("--radius-mm", type=float, default=4.0, help="particle radius (the bench's)")
-    rp.add_argument("--seeds", type=lambda t: [int(x) for x in t.split(",")], default=[0],
-                    help="comma-separated seeds; the angle is their mean")
+    rp.add_argument("--seeds", type=_seeds, default=[0],
+                    help="seeds, e.g. 0,1,2 or 0-11: independent heaps; the angle is their mean "
+                         "with its 95 %% CI")
     rp.add_argument("--rolling-friction", type=float, default=None, help="override mu_r")
     rp.add_argument("--tube-radius-factor", type=float, default=15.0, help="tube radius / particle radius")
     rp.add_argument("--fill-ratio", type=float, default=2.0, help="fill height / tube radius")

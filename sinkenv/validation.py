@@ -41,3 +41,22 @@ def check_int(name: str, value, lo: int, hi: int) -> int:
     if not lo <= v <= hi:
         raise ValueError(f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
     return v
+
+
+def parse_seeds(text: str, name: str = "--seeds") -> list[int]:
+    """``"0,1,2"`` or ``"0-4"`` (or a mix, ``"0-2,7"``) as a list of distinct non-negative
+    seeds; raises ValueError naming ``name`` and the accepted forms."""
+    out: list[int] = []
+    try:
+        for part in (w.strip() for w in str(text).split(",")):
+            if "-" in part:
+                a, b = (int(x) for x in part.split("-"))
+                out.extend(range(a, b + 1))
+            elif part:
+                out.append(int(part))
+    except ValueError:
+        raise ValueError(f"{name} must be integers like 0,1,2 or 0-4, got {text!r}") from None
+    if not out or min(out) < 0 or len(set(out)) != len(out):
+        raise ValueError(f"{name} must hold distinct non-negative seeds like 0,1,2 or 0-4, "
+                         f"got {text!r}")
+    return out

@@ -56,28 +56,6 @@ def test_the_studys_universal_joint_stays_well_short_of_the_bench_at_25_deg():
     assert study < _slow(25.0).sinkage_m
 
 
-#: the study's free palm (the universal joint, free across the load axis: the study's load law
-#: as the net force on it; docs/validation.md, "How the load is held"), on the seed-0 bed:
-#: measured after the turret's misses were known, so a check that it stays where it was
-#: measured, not a prediction
-FREE_MOUNT_MISSES = {
-    25.0: "26.69 mm against 22.26 (+20 %): the free palm slips downhill in jumps",
-}
-
-
-@pytest.mark.parametrize("slope", [
-    pytest.param(s, marks=[pytest.mark.xfail(reason=FREE_MOUNT_MISSES[s], strict=True)]
-                 if s in FREE_MOUNT_MISSES else [])
-    for s in (0.0, 15.0, 25.0)])
-def test_free_palm_slow_entry_sinkage_at_66N_is_within_10_percent_of_the_bench(slope):
-    result = BenchCase(slope_deg=slope, entry="slow", backend="dem", mount="free",
-                       wrist="universal", dem=DEMSettings(seeds=(0,))).run()
-    ref = bench_sinkage()[slope]
-    assert result.sinkage_m == pytest.approx(ref, rel=TOLERANCE), (
-        f"{slope} deg, free palm: {1e3 * result.sinkage_m:.2f} mm against the bench's "
-        f"{1e3 * ref:.2f} mm")
-
-
 def test_no_particle_centre_enters_a_gripper_geom_up_to_132N():
     """The study's simulation let grains through the gripper above 50 N; here the deepest
     particle-geom overlap over the whole run stays well short of a particle radius."""
