@@ -42,9 +42,8 @@ def plot_load_sinkage(cases: list[dict], path: str | Path, title: str = "") -> P
                     label=f"bench {s:g} deg (measured)")
     ax.set_xlabel("load beyond the gripper's weight [N]")
     ax.set_ylabel("sinkage from the 5 N zero [mm]")
-    ax.set_title(title or "Load-sinkage curves"
-                 + (" (bands: 95 % CI over beds)" if any("sinkage_ci_mm" in c["curve"]
-                                                        for c in cases) else ""))
+    band = any("sinkage_ci_mm" in c["curve"] for c in cases)
+    ax.set_title((title or "Load-sinkage curves") + (" (bands: 95 % CI over beds)" if band else ""))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     return _save(fig, path)

@@ -3,8 +3,9 @@
 Heavy (cached beds, minutes per case on 2 cores): marked ``bench`` and run by CI with
 ``python -m pytest -m bench``. 0 degrees is the calibration point (the bed packing was
 fitted to it); 25 degrees is a prediction. Each DEM figure is an ensemble (3 beds x 3
-footprints by default) and is compared as one: its 95 % CI over beds must reach the
-tolerance band, and be narrow enough to mean something.
+footprints by default; here the default's 3 beds, one footprint each: ``BENCH_DEM``) and is
+compared as one: its 95 % CI over beds must reach the tolerance band, and be narrow enough to
+mean something.
 """
 
 from functools import lru_cache
@@ -24,13 +25,17 @@ CI_MAX = 0.15
 #: measured misses (docs/validation.md, "The defaults' figures"): kept as strict known
 #: failures, so the day the physics (or the ensemble) gets there the marker must go
 KNOWN_MISSES: dict[float, str] = {}
+#: the ensemble of these tests: the default's 3 beds (bed seeds 0, 1, 2), one footprint each
+#: (the centre). The beds are the independent unit and the footprints on one bed add little
+#: to the CI (docs/validation.md, "Scatter"), while they would triple the cost: on a fresh
+#: machine (CI) the 3 x 3 default at 0 and 25 deg is about an hour on 2 cores
+BENCH_DEM = DEMSettings(footprints=(0.0,))
+
 #: ensembles whose CI is measured wider than +-15 % of the bench
 WIDE_CIS: dict[float, str] = {
-    0.0: "11.88 +- 2.54 mm (+-20 % of the bench's 12.98) on 3 beds x 3 footprints: the beds "
-         "differ by 8 % (SD 0.96 mm), the footprints on a bed by 5 %; 6 beds x 1 footprint "
-         "would give about +-9 % (docs/validation.md, 'Scatter')",
-    25.0: "25.68 +- 5.80 mm (+-26 % of the bench's 22.26) on 3 beds x 3 footprints: one bed "
-          "of three sinks 16 % deeper than the other two (28.37 against 24.18 / 24.48 mm)",
+    25.0: "26.39 +- 7.00 mm (+-31 % of the bench's 22.26) on the 3 beds' central footprints "
+          "(3 x 3: 25.68 +- 5.80): one bed of three sinks 16 to 22 % deeper than the other two; "
+          "about 6 beds would be needed for +-15 % (docs/validation.md, 'Scatter')",
 }
 
 
@@ -62,7 +67,9 @@ def test_the_ensembles_ci_is_within_15_percent_of_the_bench(slope):
 
 @lru_cache(maxsize=None)
 def _slow(slope: float, **kw):
-    """The slow-entry DEM case at the defaults (one run per module, shared by the tests)."""
+    """The slow-entry DEM case on the default's beds (:data:`BENCH_DEM` unless ``dem`` is
+    given; one run per module, shared by the tests)."""
+    kw.setdefault("dem", BENCH_DEM)
     return BenchCase(slope_deg=slope, entry="slow", backend="dem", **kw).run()
 
 
@@ -70,9 +77,10 @@ def test_the_studys_universal_joint_stays_well_short_of_the_bench_at_25_deg():
     """The study's wrist (a universal joint free at the palm centre) lets the palm lie down on
     the slope, and the DEM then sinks about half the bench's 25-degree sinkage (measured on
     the seed-0 bed: -54 %, docs/validation.md); the bench as built (the rigid wrist) is the
-    default. A check that the gap stays, one bed's footprints (not a bench figure)."""
+    default. A check that the gap stays, on the seed-0 bed's central footprint (not a bench
+    figure)."""
     ref = bench_sinkage()[25.0]
-    study = _slow(25.0, wrist="universal", dem=DEMSettings(seeds=(0,))).sinkage_m
+    study = _slow(25.0, wrist="universal", dem=DEMSettings(seeds=(0,), footprints=(0.0,))).sinkage_m
     assert study < 0.8 * ref, f"25 deg, universal joint: {1e3 * study:.2f} mm, bench {1e3 * ref:.2f}"
     assert study < _slow(25.0).sinkage_m
 
