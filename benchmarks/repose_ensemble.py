@@ -19,13 +19,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import time
 from pathlib import Path
 
 from tqdm import tqdm
 
-from sinkenv.io import write_json_atomic
+from sinkenv.io import provenance, update_json_locked
 from sinkenv.stats import mean_ci
 from sinkenv.validation import parse_seeds
 
@@ -38,21 +37,16 @@ def target_name() -> str:
 
 
 def record(path: Path, key: str, run: dict, seed: str) -> dict:
-    """Merge one heap into the table on disk under a lock (two targets may run side by
-    side, each with ``NUMBA_NUM_THREADS=1``), written atomically; returns the merged table."""
-    import fcntl
+    """Merge one heap into the table on disk (two targets may run side by side, each with
+    ``NUMBA_NUM_THREADS=1``: :func:`sinkenv.io.update_json_locked`); returns the merged table."""
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path.with_suffix(".lock"), "w") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
-        table = json.loads(path.read_text()) if path.is_file() else {"runs": {}}
-        disk = table["runs"].setdefault(key, {k: v for k, v in run.items() if k != "heaps"}
-                                        | {"heaps": {}})
+    def merge(table: dict) -> None:
+        disk = table.setdefault("runs", {}).setdefault(
+            key, {k: v for k, v in run.items() if k != "heaps"} | {"heaps": {}})
         disk["heaps"][seed] = run["heaps"][seed]
         disk.update(summarize([h["angle_deg"] for h in disk["heaps"].values()]))
-        write_json_atomic(path, table)
-        fcntl.flock(fh, fcntl.LOCK_UN)
-    return table
+
+    return update_json_locked(path, merge)
 
 
 def summarize(angles: list[float]) -> dict:
@@ -70,8 +64,6 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--plot-only", action="store_true")
     args = ap.parse_args(argv)
 
-    import numba
-
     from sinkenv.repose import repose_angle, target_angle
     from sinkenv.soils import soil_material
 
@@ -88,9 +80,8 @@ def main(argv: list[str] | None = None) -> int:
             res = repose_angle(args.soil, 0.004, (s,), rolling_friction=mur, progress=False)
             run["heaps"][str(s)] = {"angle_deg": res["angle_deg"],
                                     "wall_s": time.perf_counter() - t0,
-                                    "numba_threads": numba.get_num_threads(),
-                                    "machine": platform.processor() or platform.machine(),
-                                    "date": time.strftime("%Y-%m-%d")}
+                                    "date": time.strftime("%Y-%m-%d"),
+                                    "provenance": provenance()}
             table = record(args.json, key, run, str(s))  # kept as soon as it is done
     for k, r in sorted(table["runs"].items()):
         a = [h["angle_deg"] for h in r["heaps"].values()]

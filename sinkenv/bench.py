@@ -390,16 +390,14 @@ def ensemble_result(by_seed: dict[int, list[BenchResult]], offsets,
         "drift_mm": float(np.mean([r.extras.get("drift_mm", 0.0) for r in runs])),
         "max_geom_depth_ratio": max(r.extras.get("max_geom_depth_ratio", 0.0) for r in runs),
         "clipped": any(r.extras.get("clipped", False) for r in runs),
-        "packing_bulk": mm(1e-3 * np.mean(packs)) if packs else None,  # mean over the runs
+        "packing_bulk": float(np.mean(packs)) if packs else None,  # mean over the runs
         "prepare_s": sum(r.extras.get("prepare_s", 0.0) for r in runs)})
     return out
 
 
-def default_restraint(case: dict) -> bool:
-    """Whether a recorded case held the gripper as the defaults do (the turret, the rigid
-    wrist): :func:`sinkenv.restraint.is_default_restraint`. Studies of other restraints share
-    the campaign's file and must not stand in for it."""
-    return is_default_restraint(case)
+#: whether a recorded case held the gripper as the defaults do (the turret, the rigid wrist);
+#: studies of other restraints share the campaign's file and must not stand in for it
+default_restraint = is_default_restraint
 
 
 def reference_row(result: BenchResult) -> tuple[float | None, float | None]:
