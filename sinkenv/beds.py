@@ -9,7 +9,9 @@ Preparation (each step's criterion stated):
    soil's own friction is restored from the strike-off on;
 2. settle under gravity normal to the floor until quiet (:func:`sinkenv.dem.bed.settle`:
    max translational speed < 5 mm/s and rms speed < 1 mm/s at 3 checks 10 ms apart);
-3. strike off: remove every sphere whose top is above ``depth`` (a blade at 100 mm); settle;
+3. strike off: remove every sphere whose top is above ``depth`` (a blade at 100 mm) from the
+   same engine (:meth:`~sinkenv.dem.engine.DEMEngine.remove`: every surviving contact keeps
+   its history, as in a scene of one's own); settle;
 4. tilt and rest: starting from the cached struck-off bed of the same spec, gravity turns
    gradually (:data:`TILT_RATE`) to ``g (-sin theta, 0, -cos theta)`` in the bed frame
    (downhill -x, :func:`sinkenv.dem.engine.slope_gravity`; unchanged on flat ground), then
@@ -279,13 +281,12 @@ def _fill_and_strike(spec: BedSpec, mat):
                     max_overlap_ratio=FILL_OVERLAP_LIMIT, max_speed=FILL_MAX_SPEED)
     info: dict = {"n_filled": int(eng.n)}
     info["settle_fill"] = settle(eng, t_max=3.0)
-    keep = eng.pos[:, 2] + eng.radius <= spec.depth
-    info["n_struck_off"] = int((~keep).sum())
-    # a new engine: the contacts lose their tangential history (and, with a fill friction,
-    # change friction), so the packing readjusts once: the fill's guards hold for this settle
-    eng = DEMEngine(eng.pos[keep], eng.radius[keep], mat, box=spec.box,
-                    gravity=(0.0, 0.0, -spec.gravity), vel=eng.vel[keep], omega=eng.omega[keep],
-                    max_overlap_ratio=FILL_OVERLAP_LIMIT, max_speed=FILL_MAX_SPEED)
+    # the strike-off as a scene operation: the same engine, every surviving contact keeps its
+    # history; with a fill friction, the soil's friction from now on (springs beyond its cap
+    # slip at the next step, so the packing readjusts once: the fill's guards hold meanwhile)
+    info["n_struck_off"] = eng.remove(lambda p, r: p[:, 2] + r > spec.depth)
+    if spec.fill_friction is not None:
+        eng.set_material(mat)
     info["settle_strike"] = settle(eng, t_max=1.0)
     return eng, info
 

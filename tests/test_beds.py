@@ -21,7 +21,9 @@ def flat_bed(tmp_path_factory):
 def test_bed_is_struck_off_at_depth_and_packed_like_sand(flat_bed):
     _, bed = flat_bed
     top = bed.pos[:, 2] + bed.radius
-    assert top.max() <= SMALL["depth"] + 1e-6
+    # the blade's level, give or take the grains' elastic rebound once the overburden is gone
+    # (their contacts keep their springs through the strike-off): micrometres, not a grain
+    assert top.max() <= SMALL["depth"] + 0.005 * SMALL["radius"]
     assert top.max() > SMALL["depth"] - 2 * SMALL["radius"]  # filled up to the blade
     assert bed.info["n_struck_off"] > 0
     assert 0.40 < bed.info["packing_overall"] < 0.64  # loose; the walls of a small box loosen it

@@ -95,3 +95,29 @@ def test_a_pickled_engine_restarts_with_the_same_bits(settled):
     b.step(700)
     assert np.array_equal(a.pos, b.pos) and np.array_equal(a.omega, b.omega)
     assert np.array_equal(a._ht, b._ht) and a.time == b.time
+
+
+def test_set_material_changes_the_friction_and_keeps_the_engine_and_histories(settled):
+    """Lowering the friction of a settled bed in place: the same engine and histories, and the
+    new constants are those a new engine of that material would have."""
+    import copy
+
+    eng = copy.deepcopy(settled)
+    before, t0 = _histories(eng), eng.time
+    slippery = eng.material.replace(friction=0.1, rolling_friction=0.05)
+    eng.set_material(slippery)
+    fresh = DEMEngine(eng.pos, eng.radius, slippery, box=(0.08, 0.08), dt=eng.dt)
+    assert np.array_equal(eng._params, fresh._params)
+    assert eng.time == t0 and _histories(eng).keys() == before.keys()
+    eng.step(300)
+    assert np.all(np.isfinite(eng.pos))
+
+
+def test_set_material_refuses_a_change_of_mass_or_stiffness_by_name(settled):
+    import copy
+
+    eng = copy.deepcopy(settled)
+    with pytest.raises(ValueError, match="material.young must stay"):
+        eng.set_material(eng.material.scaled_young(0.5))
+    with pytest.raises(ValueError, match="material.density must stay"):
+        eng.set_material(eng.material.replace(density=1000.0))

@@ -115,9 +115,11 @@ class DEMEngine:
     blow-up limits ``max_overlap_ratio`` (delta/r_min), ``max_speed`` (default
     0.05 r_min/dt: faster particles cross 5 % of a radius per step), ``ke_factor``;
     checks every ``check_every`` steps; re-sort every ``resort_every`` list rebuilds
-    (0 = never); ``pair_kernel``: "scalar" (:func:`~sinkenv.dem.forces.pair_forces`, one
-    pair at a time) or "blocked" (:func:`~sinkenv.dem.pair_blocks.pair_forces_blocked`,
-    the same laws in vector lanes; equal to rounding, 1e-16 relative, not to the bit);
+    (0 = never); ``pair_kernel``: "blocked" (the default,
+    :func:`~sinkenv.dem.pair_blocks.pair_forces_blocked`: the laws in vector lanes, 1.2 x
+    faster) or "scalar" (:func:`~sinkenv.dem.forces.pair_forces`, one pair at a time, the
+    reference it is tested against); the two agree to rounding (1e-16 relative), not to
+    the bit, so a run's history differs between them as between two CPUs;
     ``friction_caps``: "total" (the sticking tangential force and the rolling torque,
     spring and dashpot together, never exceed mu Fn and mu_r R* Fn) or "spring" (only the
     springs are capped and the dashpots add on top while sticking, as LIGGGHTS does).
@@ -136,7 +138,7 @@ class DEMEngine:
                  resort_every: int = 4, max_overlap_ratio: float = 0.1,
                  max_speed: float | None = None, ke_factor: float = 100.0,
                  walls=None, wall_material: Material | None = None,
-                 pair_kernel: str = "scalar", friction_caps: str = "total"):
+                 pair_kernel: str = "blocked", friction_caps: str = "total"):
         if isinstance(material, str):
             material = load_material(material)
         self.material = material
@@ -167,6 +169,7 @@ class DEMEngine:
             raise ValueError(f"skin must be > 0, got {skin!r}")
         self.box = None if box is None else (float(box[0]), float(box[1]))
         self.restitution_model = restitution_model
+        self.rolling_damping = float(rolling_damping)
         if pair_kernel not in PAIR_KERNELS:
             raise ValueError(f"pair_kernel={pair_kernel!r}; allowed values: {PAIR_KERNELS}")
         self.pair_kernel = pair_kernel
@@ -268,6 +271,34 @@ class DEMEngine:
         return sum(v.nbytes for v in vars(self).values() if isinstance(v, np.ndarray))
 
     # ------------------------------------------------------------------ editing the bed
+    def set_material(self, material: Material | str) -> None:
+        """Give the grains another material from now on, keeping the engine, its time step and
+        every contact history: a fill friction lowered to the soil's after a strike-off, say.
+        The density and the elastic constants must stay those of the current material (the
+        masses and the time step depend on them: build a new engine instead); the friction,
+        rolling friction and restitution may change. The walls follow the grains unless they
+        have a ``wall_material`` of their own. A spring that the new caps cannot hold slips at
+        the next step, as under any cap."""
+        if isinstance(material, str):
+            material = load_material(material)
+        for name in ("density", "young", "poisson"):
+            old, new = getattr(self.material, name), getattr(material, name)
+            if new != old:
+                raise ValueError(f"material.{name} must stay {old!r} (the masses and the time "
+                                 f"step depend on it), got {new!r}: build a new engine instead")
+        self.material = material
+        grains = contact_constants(material, restitution_model=self.restitution_model,
+                                   rolling_damping=self.rolling_damping)
+        self.beta = grains.beta
+        self._params[P_BETA] = grains.beta
+        set_contact_block(self._params, CONTACT_BLOCK, grains)
+        if self.wall_material is None:
+            set_contact_block(self._params, WALL_BLOCK, grains)
+        else:
+            set_contact_block(self._params, WALL_BLOCK, contact_constants(
+                material, self.wall_material, restitution_model=self.restitution_model,
+                rolling_damping=self.rolling_damping))
+
     def remove(self, doomed) -> int:
         """Delete particles and keep everything else: the engine, its time and step count,
         and the contact histories (tangential and rolling springs, wall contacts) of every
