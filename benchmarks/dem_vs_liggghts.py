@@ -2,7 +2,8 @@
 
     python benchmarks/dem_vs_liggghts.py [--json PATH] [--steps 3000] [--repeats 2]
         [--threads 2] [--nprocs 2] [--max-load 1.2] [--min-idle C] [--wait-load 600]
-        [--skip-liggghts] [--pair-kernel blocked,scalar] [--scaling [--sizes 10000,30000,100000]]
+        [--skip-liggghts] [--pair-kernel blocked,scalar] [--moving-steps 20000]
+        [--scaling [--sizes 10000,30000,100000]]
 
 Workload (identical for both codes):
 
@@ -51,6 +52,16 @@ benchmarks/liggghts/NOTES.md for the LIGGGHTS formulas):
 * parallelism: sinkenv shares memory (numba OpenMP threads, fixed chunks, results
   bit-identical for any thread count); LIGGGHTS decomposes the box over MPI ranks.
 
+The moving workload (``--moving-steps``, 0 to skip): the same bed, and a rigid disc (D = 100 mm,
+20 mm thick, axis vertical, over the box's centre, its face 0.5 mm above the highest grain
+top) pushed down at :data:`PUNCH_SPEED` for ``--moving-steps`` steps (20 000: 0.63 s, 12.6
+mm of travel, a few millimetres into the bed): grains move, the lists rebuild, the tool's
+contacts are computed. sinkenv drives an analytic cylinder through its particle-geom
+contacts (:class:`~sinkenv.coupling.geom_contacts.GeomContacts`, one Python call a step, as
+a kinematic tool of one's own is driven: ``examples/disc_punch.py``), LIGGGHTS a 96-sided
+mesh (``fix mesh/surface/stress`` + ``wall/gran mesh`` + ``move/mesh linear``). Timed the
+same way, best of ``--repeats``; the disc's final force is recorded to show it pushed.
+
 ``--scaling`` runs ``benchmarks/dem_scaling.py`` (sinkenv only: N = 10k, 30k, 100k,
 1 and 2 threads) after the comparison; the 100k bed has to be settled once (minutes).
 """
@@ -81,6 +92,9 @@ BOX = (0.446, 0.332)
 LZ = 0.20
 ETA_R = 0.3
 CACHE = HERE.parent / "cache" / "dem_beds"
+#: the moving workload's disc: diameter, thickness, gap above the highest grain top (m), speed
+PUNCH_DIAMETER, PUNCH_THICKNESS, PUNCH_GAP = 0.100, 0.020, 0.0005
+PUNCH_SPEED = 0.020  # m/s
 
 
 def liggghts_material(mat, eta_r):
@@ -127,6 +141,75 @@ def time_sinkenv(pos, rad, mat, dt, skin, steps, threads, pair_kernel="scalar"):
             "contacts_per_particle": eng.n_contacts / eng.n}
 
 
+def _punch_scene(pos, rad):
+    """The moving workload's disc as a :class:`punch_vs_liggghts.Scene` (its face 0.5 mm
+    above the highest grain top), for the disc's geometry and LIGGGHTS' STL."""
+    from punch_vs_liggghts import Scene
+
+    top = float((pos[:, 2] + rad).max())
+    return Scene(box=BOX, radius=RADIUS, strike_z=top - RADIUS, disc_gap=PUNCH_GAP,
+                 disc_diameter=PUNCH_DIAMETER, disc_thickness=PUNCH_THICKNESS,
+                 punch_speed=PUNCH_SPEED)
+
+
+def moving_sinkenv(pos, rad, mat, dt, skin, steps, threads, pair_kernel="blocked"):
+    """The disc pushed into the bed in sinkenv: one tool-contact call and one step a step."""
+    from sinkenv.coupling.geom_contacts import GeomContacts
+    from sinkenv.coupling.geometry import CYLINDER
+
+    numba.set_num_threads(threads)
+    scene = _punch_scene(pos, rad)
+    eng = DEMEngine(pos, rad, mat, box=BOX, dt=dt, skin=skin, restitution_model="edem",
+                    rolling_damping=ETA_R, pair_kernel=pair_kernel, max_overlap_ratio=0.3)
+    disc = GeomContacts(eng, [CYLINDER], [[0.5 * PUNCH_DIAMETER, 0.5 * PUNCH_THICKNESS, 0.0]],
+                        [0], 1)
+    centre = np.array([[0.5 * BOX[0], 0.5 * BOX[1], scene.disc_start + 0.5 * PUNCH_THICKNESS]])
+    gmat, v, w = np.eye(3).reshape(1, 9), np.array([[0.0, 0.0, -PUNCH_SPEED]]), np.zeros((1, 3))
+    b0 = eng.n_builds
+    t0 = time.perf_counter()
+    for k in range(steps):
+        gpos = centre + v * (k * dt)
+        f, tq, wrench = disc.compute(gpos, gmat, gpos, v, w)
+        eng.step(1, external_force=f, external_torque=tq)
+    wall = time.perf_counter() - t0
+    return {"wall_s": wall, "particle_steps_per_s": eng.n * steps / wall,
+            "rebuilds": eng.n_builds - b0, "final_force_N": float(wrench[0, 2]),
+            "travel_m": PUNCH_SPEED * steps * dt}
+
+
+def moving_liggghts(pos, rad, lmat, dt, skin, steps, nprocs):
+    """The disc pushed into the bed in LIGGGHTS: a moving mesh, its force logged at the end."""
+    import shutil
+    import tempfile
+
+    from punch_vs_liggghts import _disc_stl
+
+    scene = _punch_scene(pos, rad)
+    work = Path(tempfile.mkdtemp(prefix="liggghts_moving_"))
+    try:
+        L.write_data_file(work / "bed.data", pos, rad, lmat["density"], (BOX[0], BOX[1], LZ))
+        _disc_stl(work / "disc.stl", scene)
+        model = L._model_string("epsd")
+        lines = L._common_head("bed.data", lmat, dt, (BOX[0], BOX[1], LZ), "epsd", skin, RADIUS,
+                               ETA_R)
+        lines += ["fix disc all mesh/surface/stress file disc.stl type 1",
+                  f"fix wdisc all wall/gran {model} mesh n_meshes 1 meshes disc",
+                  f"fix push all move/mesh mesh disc linear 0.0 0.0 {-PUNCH_SPEED!r}",
+                  "variable fz equal f_disc[3]",
+                  f'fix log all print {steps} "${{fz}}" file force.txt screen no title none',
+                  f"thermo {steps}", f"run {steps}"]
+        (work / "in.moving").write_text("\n".join(lines) + "\n")
+        text = L._execute(work / "in.moving", nprocs, work, timeout=3600)
+        res = L.parse_log(text)
+        force = np.loadtxt(work / "force.txt", ndmin=1)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return {"wall_s": res["wall_s"], "n_particles": res["n_particles"],
+            "particle_steps_per_s": res["n_particles"] * res["n_steps"] / res["wall_s"],
+            "final_force_N": float(np.ravel(force)[-1]), "nprocs": res["procs"],
+            "travel_m": PUNCH_SPEED * steps * dt}
+
+
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--json", type=Path, default=None, help="write the results here")
@@ -145,6 +228,8 @@ def main(argv=None) -> dict:
     ap.add_argument("--pair-kernel", default="blocked,scalar",
                     help="sinkenv pair kernels to time, comma-separated (the first is the "
                          "headline figure): blocked (vector lanes) and/or scalar")
+    ap.add_argument("--moving-steps", type=int, default=20000,
+                    help="steps of the moving workload (a disc pushed into the bed); 0: skip")
     ap.add_argument("--scaling", action="store_true",
                     help="afterwards run benchmarks/dem_scaling.py (1 and 2 threads)")
     ap.add_argument("--sizes", default="10000,30000,100000", help="sizes for --scaling")
@@ -171,13 +256,17 @@ def main(argv=None) -> dict:
 
     lmat = liggghts_material(mat, ETA_R)
     deadline = time.time() + args.wait_load
-    runs = {**{f"sinkenv/{k}": [] for k in kernels}, "liggghts": []}
+    runs = {**{f"sinkenv/{k}": [] for k in kernels}, "liggghts": [],
+            **({f"moving/sinkenv/{k}": [] for k in kernels} if args.moving_steps else {}),
+            **({"moving/liggghts": []} if args.moving_steps and not args.skip_liggghts else {})}
     warnings = []
     first = True
     for rep in range(args.repeats):
         codes = [f"sinkenv/{k}" for k in kernels] + ([] if args.skip_liggghts else ["liggghts"])
+        if args.moving_steps:
+            codes += [f"moving/{c}" for c in codes]
         for code in codes:
-            need = args.threads if code.startswith("sinkenv") else args.nprocs
+            need = args.threads if "sinkenv" in code else args.nprocs
             need = need - 0.3 if args.min_idle is None else args.min_idle
             load, idle, waited, quiet = wait_quiet(args.max_load, need, deadline, first)
             first = False
@@ -186,7 +275,12 @@ def main(argv=None) -> dict:
                        f"idle cores={idle:.2f} (other work is running; figures are low)")
                 print(msg, flush=True)
                 warnings.append(msg)
-            if code.startswith("sinkenv"):
+            if code.startswith("moving/sinkenv"):
+                r = moving_sinkenv(pos, rad, mat, dt, args.skin, args.moving_steps, args.threads,
+                                   code.split("/")[2])
+            elif code == "moving/liggghts":
+                r = moving_liggghts(pos, rad, lmat, dt, args.skin, args.moving_steps, args.nprocs)
+            elif code.startswith("sinkenv"):
                 r = time_sinkenv(pos, rad, mat, dt, args.skin, args.steps, args.threads,
                                  code.split("/")[1])
             else:
@@ -227,6 +321,19 @@ def main(argv=None) -> dict:
         "cpu_count": os.cpu_count(), "machine": platform.processor() or platform.machine(),
         "warnings": warnings, "runs": runs, "bed_info": info,
     }
+    if args.moving_steps:
+        lig_m = best.get("moving/liggghts", {}).get("particle_steps_per_s")
+        out["moving"] = {
+            "n_steps": args.moving_steps, "punch_speed_m_s": PUNCH_SPEED,
+            "travel_m": best[f"moving/sinkenv/{kernels[0]}"]["travel_m"],
+            "liggghts_particle_steps_per_s": lig_m,
+            "by_pair_kernel": {k: {
+                "particle_steps_per_s": best[f"moving/sinkenv/{k}"]["particle_steps_per_s"],
+                "final_force_N": best[f"moving/sinkenv/{k}"]["final_force_N"],
+                "ratio": (best[f"moving/sinkenv/{k}"]["particle_steps_per_s"] / lig_m
+                          if lig_m else None)} for k in kernels},
+            "liggghts_final_force_N": best.get("moving/liggghts", {}).get("final_force_N")}
+        out["moving_ratio"] = out["moving"]["by_pair_kernel"][kernels[0]]["ratio"]
     rows = [("code", "workers", "particle-steps/s", "wall (s)", "bytes/particle", "load1 before")]
     for k in kernels:
         b = best[f"sinkenv/{k}"]
@@ -246,6 +353,17 @@ def main(argv=None) -> dict:
         for k in kernels:
             print(f"ratio sinkenv ({k}) / LIGGGHTS = {out['by_pair_kernel'][k]['ratio']:.3f}  "
                   f"(best of {args.repeats} each; N={n}, {args.steps} steps)")
+    if args.moving_steps:
+        m = out["moving"]
+        for k in kernels:
+            b = m["by_pair_kernel"][k]
+            print(f"moving (disc pushed {1e3 * m['travel_m']:.1f} mm): sinkenv ({k}) "
+                  f"{b['particle_steps_per_s']:.4g} particle-steps/s, final force "
+                  f"{b['final_force_N']:.1f} N"
+                  + (f"; ratio to LIGGGHTS {b['ratio']:.3f}" if b["ratio"] else ""))
+        if m["liggghts_particle_steps_per_s"]:
+            print(f"moving: LIGGGHTS {m['liggghts_particle_steps_per_s']:.4g} particle-steps/s, "
+                  f"final force {m['liggghts_final_force_N']:.1f} N")
     if warnings:
         print(f"{len(warnings)} run(s) started on a busy machine, see warnings above")
     if args.json is not None:

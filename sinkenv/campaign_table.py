@@ -4,10 +4,13 @@
 atomically); the cheap models' calibration (:mod:`sinkenv.bench.cheap_models`) reads it. Both
 go through this module, so neither imports the other.
 
-Columns: the case (``key`` and its fields), ``status``, ``sinkage_mm``, ``wall_s``,
-``max_geom_depth_ratio``, ``packing_bulk``, ``curve`` (the load-sinkage curve as JSON),
+Columns: the case (``key`` and its fields; ``footprint_mm`` empty for a bed's whole default
+set of footprints, ``peak_load_N`` the load the curve rises to), ``status``, ``sinkage_mm``
+(at that peak), ``wall_s``, ``max_geom_depth_ratio``, ``packing_bulk``, ``runout_diameters``
+(the tilted bed's surface run-out), ``curve`` (the load-sinkage curve as JSON),
 ``message``, ``worker`` (host:pid), ``finished_at``, ``code_version``
-(:func:`sinkenv.io.code_version`). A table holds one code version only
+(:func:`sinkenv.io.code_version`, scope ``"dem"`` for the DEM and rigid backends: what can
+change a DEM result). A table holds one code version only
 (:class:`MixedVersionsError`).
 """
 
@@ -23,8 +26,11 @@ from sinkenv.io import code_version, write_bytes_atomic
 
 
 COLUMNS = ["key", "backend", "slope_deg", "entry", "soil", "gravity", "radius_mm", "seed",
-           "status", "sinkage_mm", "wall_s", "max_geom_depth_ratio", "packing_bulk", "curve",
-           "message", "worker", "finished_at", "code_version"]
+           "footprint_mm", "peak_load_N", "status", "sinkage_mm", "wall_s",
+           "max_geom_depth_ratio", "packing_bulk", "runout_diameters", "curve", "message",
+           "worker", "finished_at", "code_version"]
+#: columns that tables written before them lack (read as empty)
+LATER_COLUMNS = ("footprint_mm", "peak_load_N", "runout_diameters", "code_version")
 
 
 class MixedVersionsError(ValueError):
@@ -39,7 +45,7 @@ def _complete(row: dict) -> bool:
     """A row written whole: every column present (``code_version`` may be absent in tables
     written before it existed: :func:`check_one_version` refuses those), a known status, a
     full time stamp."""
-    return (all(row.get(c) is not None for c in COLUMNS if c != "code_version")
+    return (all(row.get(c) is not None for c in COLUMNS if c not in LATER_COLUMNS)
             and row["status"] in STATUSES and len(row["finished_at"]) == 19)
 
 

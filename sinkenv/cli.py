@@ -121,7 +121,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from sinkenv.sweep import grid, summary, sweep
 
     cases = grid(args.backend, args.slopes, args.entries, args.soils, args.gravities,
-                 args.radii_mm, args.seeds)
+                 args.radii_mm, args.seeds, args.footprints_mm, args.peak_factor)
     rows = sweep(cases, args.out, address=args.address, workers=args.workers,
                  progress=not args.quiet)
     print(summary(rows))
@@ -280,6 +280,11 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--gravities", type=_words, default=["earth"], help="earth,moon,mars or m/s^2")
     sw.add_argument("--radii-mm", type=_numbers, default=[4.0], help="DEM particle radii, mm")
     sw.add_argument("--seeds", type=lambda t: [int(x) for x in _words(t)], default=[0])
+    sw.add_argument("--footprints-mm", type=_numbers, default=[None],
+                    help="a row per footprint at these offsets (mm along the bed's x); "
+                         "default: a row per bed, its default footprints averaged")
+    sw.add_argument("--peak-factor", type=float, default=1.0,
+                    help="curves up to this multiple of the planet's bench peak (1.5: 99 N on Earth)")
     sw.add_argument("--out", type=Path, default=Path("sweep.csv"), help="results CSV (resumed)")
     sw.add_argument("--address", default=None,
                     help="an existing Ray cluster (e.g. auto, ray://host:10001); default: a local Ray")

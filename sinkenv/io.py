@@ -95,30 +95,63 @@ def update_json_locked(path: str | Path, update) -> dict:
     return obj
 
 
-def code_version() -> str:
+#: what cannot change a DEM bench result, left out of the ``"dem"`` scope of
+#: :func:`code_version`: the cheap models and their fits, the environment and the policy,
+#: plotting, rendering, the command line, and the campaign's own table machinery. Work on
+#: them leaves a DEM campaign's table open for more rows; anything else (the DEM, the
+#: coupling, the beds, the bench protocol, the gripper model, the soils, their calibrations)
+#: closes it.
+NOT_DEM_RESULTS = ("envs/", "terramechanics/", "backends.py", "chart.py", "cli.py",
+                   "__main__.py", "plots.py", "render.py", "progress.py", "validation.py",
+                   "fitting.py", "sweep.py", "campaign_table.py", "distilled.py",
+                   "bench/cheap_models.py", "fast_backends.json", "distilled_model.json",
+                   "ppo_gripper_sinkage_vecnormalize.json")
+
+CODE_SCOPES = ("all", "dem")
+
+
+def code_version(scope: str = "all") -> str:
     """A hash of everything in the installed package that can change a result: every Python
-    source of ``sinkenv``, the MJCF model and the fitted models (``models/*.json``). Results
-    tables record it; a table never mixes rows of two versions (:mod:`sinkenv.sweep`)."""
-    return _code_version()
+    source of ``sinkenv``, the MJCF model and the fitted models (``models/*.json``). With
+    ``scope="dem"``, only what can change a DEM bench result (everything but
+    :data:`NOT_DEM_RESULTS`). Results tables record it; a table never mixes rows of two
+    versions (:mod:`sinkenv.sweep`)."""
+    if scope not in CODE_SCOPES:
+        raise ValueError(f"scope must be one of {CODE_SCOPES}, got {scope!r}")
+    return _code_version(scope)
 
 
-@lru_cache(maxsize=None)
-def _code_version() -> str:
-    import hashlib
+def hashed_files(scope: str = "all") -> list[Path]:
+    """The files :func:`code_version` hashes in ``scope``, in the order it hashes them."""
     from importlib import resources
 
+    if scope not in CODE_SCOPES:
+        raise ValueError(f"scope must be one of {CODE_SCOPES}, got {scope!r}")
+
+    def wanted(rel: str) -> bool:
+        return scope == "all" or not any(rel == x or rel.startswith(x) or rel.endswith("/" + x)
+                                         for x in NOT_DEM_RESULTS)
+
     root = Path(__file__).resolve().parent
-    files = sorted(p for p in root.rglob("*.py") if "__pycache__" not in p.parts)
-    h = hashlib.sha256()
-    for p in files:
-        h.update(str(p.relative_to(root)).encode())
-        h.update(p.read_bytes())
+    out = [p for p in sorted(root.rglob("*.py"))
+           if "__pycache__" not in p.parts and wanted(p.relative_to(root).as_posix())]
     for pkg, pattern in (("sinkenv.mjcf", "*.xml"), ("sinkenv.models", "*.json")):
         try:
             folder = Path(str(resources.files(pkg)))
         except ModuleNotFoundError:
             folder = root.parent / ("mjcf" if pkg.endswith("mjcf") else "models")
-        for p in sorted(folder.glob(pattern)):
-            h.update(p.name.encode())
-            h.update(p.read_bytes())
+        out += [p for p in sorted(folder.glob(pattern)) if wanted(p.name)]
+    return out
+
+
+@lru_cache(maxsize=None)
+def _code_version(scope: str) -> str:
+    import hashlib
+
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for p in hashed_files(scope):
+        name = p.relative_to(root).as_posix() if p.is_relative_to(root) else p.name
+        h.update(name.encode())
+        h.update(p.read_bytes())
     return h.hexdigest()[:16]

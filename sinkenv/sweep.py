@@ -9,9 +9,13 @@ loses nothing finished and a rerun skips every case already in the file. A faili
 row too (``status`` ``slope_failure`` or ``error`` with its message), and does not stop the
 sweep.
 
-The table's columns and format are :mod:`sinkenv.campaign_table`'s; ``code_version`` is
-:func:`sinkenv.io.code_version` (a hash of the package's sources, MJCF and fitted models). A sweep refuses to add rows to a
-table whose rows carry another code version (:class:`~sinkenv.campaign_table.MixedVersionsError`): start a new file.
+A row is one bed of one case: its default footprints averaged, or (``footprints_mm``) one
+footprint each, the unit a campaign as data wants; ``peak_factor`` raises the curves past
+the bench's peak. The table's columns and format are :mod:`sinkenv.campaign_table`'s;
+``code_version`` is :func:`sinkenv.io.code_version` in the scope that can change the
+case's result (``"dem"`` for the DEM and rigid backends: the package less its cheap models,
+env, plotting and CLI). A sweep refuses to add rows to a table whose rows carry another code
+version (:class:`~sinkenv.campaign_table.MixedVersionsError`): start a new file.
 
 The sweep is what calibrates the fast backends: ``sinkenv fit-models --sweep
 sweep.csv`` takes the DEM's 0-degree slow Toyoura case from it (:func:`~sinkenv.campaign_table.bench_case`).
@@ -43,16 +47,31 @@ class SweepCase:
     gravity: str
     radius_mm: float
     seed: int
+    #: one footprint (mm along the bed's x); None: the bed's default footprints, averaged
+    footprint_mm: float | None = None
+    #: the load the curve rises to, as a multiple of the planet's bench peak (66 N x g / 9.81)
+    peak_factor: float = 1.0
 
     @property
     def key(self) -> str:
         return (f"{self.backend}|{self.soil}|{self.gravity}|{self.slope_deg:g}|{self.entry}|"
-                f"{self.radius_mm:g}|{self.seed}")
+                f"{self.radius_mm:g}|{self.seed}"
+                + ("" if self.footprint_mm is None else f"|x{self.footprint_mm:g}")
+                + ("" if self.peak_factor == 1.0 else f"|peak{self.peak_factor:g}"))
+
+    @property
+    def scope(self) -> str:
+        """The :func:`~sinkenv.io.code_version` scope that can change this case's result."""
+        return "dem" if self.backend in ("dem", "rigid") else "all"
 
 
-def grid(backend: str, slopes, entries, soils, gravities, radii_mm, seeds) -> list[SweepCase]:
+def grid(backend: str, slopes, entries, soils, gravities, radii_mm, seeds,
+         footprints_mm=(None,), peak_factor: float = 1.0) -> list[SweepCase]:
     """Every combination, in a stable order; validated cheaply up front (names, not ranges:
-    a case with an out-of-range value is recorded as an error row like any failing case)."""
+    a case with an out-of-range value is recorded as an error row like any failing case).
+    ``footprints_mm``: a row per footprint (mm along the bed's x), or ``(None,)`` for a row
+    per bed with its default footprints averaged; ``peak_factor``: the curves rise to this
+    multiple of the planet's bench peak (1.5: 99 N on Earth, the env's payload range)."""
     from sinkenv.bench import BACKENDS
 
     if backend not in BACKENDS:
@@ -61,14 +80,26 @@ def grid(backend: str, slopes, entries, soils, gravities, radii_mm, seeds) -> li
                          ("gravities", gravities), ("radii_mm", radii_mm), ("seeds", seeds)):
         if not values:
             raise ValueError(f"{name} must hold at least one value")
-    return [SweepCase(backend, float(s), e, so, str(g), float(r), int(sd))
-            for s, e, so, g, r, sd in itertools.product(slopes, entries, soils, gravities,
-                                                        radii_mm, seeds)]
+    if not footprints_mm:
+        raise ValueError("footprints_mm must hold at least one value (None: the defaults)")
+    if not (isinstance(peak_factor, (int, float)) and 0.2 <= peak_factor <= 3.0):
+        raise ValueError(f"peak_factor must be in [0.2, 3], got {peak_factor!r}")
+    return [SweepCase(backend, float(s), e, so, str(g), float(r), int(sd),
+                      None if x is None else float(x), float(peak_factor))
+            for s, e, so, g, r, sd, x in itertools.product(slopes, entries, soils, gravities,
+                                                           radii_mm, seeds, footprints_mm)]
 
 
 def _num(value) -> str:
     """A number as its exact repr, anything else (absent) as an empty cell."""
     return repr(float(value)) if isinstance(value, (int, float)) else ""
+
+
+def _case_columns(case: SweepCase) -> dict:
+    """The case's own columns of a row (``footprint_mm`` empty for the default footprints)."""
+    cols = {k: v for k, v in asdict(case).items() if k != "peak_factor"}
+    cols["footprint_mm"] = "" if case.footprint_mm is None else repr(case.footprint_mm)
+    return {**cols, "key": case.key}
 
 
 def run_case(case: SweepCase) -> dict:
@@ -84,18 +115,28 @@ def run_case(case: SweepCase) -> dict:
         numba.set_num_threads(1)
     except Exception:  # noqa: BLE001  (numba missing or already fixed: not the case's fault)
         pass
-    row = {**asdict(case), "key": case.key, "status": "ok", "sinkage_mm": "", "wall_s": "",
-           "max_geom_depth_ratio": "", "packing_bulk": "", "curve": "", "message": "",
-           "worker": f"{socket.gethostname()}:{os.getpid()}", "code_version": code_version()}
+    row = {**_case_columns(case), "status": "ok", "sinkage_mm": "", "wall_s": "",
+           "max_geom_depth_ratio": "", "packing_bulk": "", "runout_diameters": "", "curve": "",
+           "message": "", "worker": f"{socket.gethostname()}:{os.getpid()}",
+           "code_version": code_version(case.scope)}
     t0 = time.perf_counter()
     try:
+        from sinkenv.constants import gravity_value
+        from sinkenv.bench.load_law import bench_peak_load
+
         dem = replace(DEMSettings(), radius=1e-3 * case.radius_mm, seeds=(case.seed,))
+        if case.footprint_mm is not None:
+            dem = replace(dem, footprints=(1e-3 * case.footprint_mm,))
+        peak = (None if case.peak_factor == 1.0
+                else case.peak_factor * bench_peak_load(gravity_value(case.gravity)))
         bc = BenchCase(slope_deg=case.slope_deg, entry=case.entry, gravity=case.gravity,
-                       backend=case.backend, soil=case.soil, dem=dem)
+                       backend=case.backend, soil=case.soil, dem=dem, peak_load=peak)
+        row["peak_load_N"] = repr(float(bc.peak_N))
         r = bc.run()
         row["sinkage_mm"] = repr(1e3 * r.sinkage_m)
         row["max_geom_depth_ratio"] = _num(r.extras.get("max_geom_depth_ratio"))
         row["packing_bulk"] = _num(r.extras.get("packing_bulk"))
+        row["runout_diameters"] = _num(r.extras.get("runout_diameters"))
         row["curve"] = json.dumps({"load_N": r.curve.load_N,
                                    "sinkage_mm": [1e3 * z for z in r.curve.sinkage_m]})
     except SlopeFailure as exc:
@@ -121,7 +162,8 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
     from tqdm import tqdm
 
     rows = read_results(path)
-    check_one_version(rows, path)
+    for scope in sorted({c.scope for c in cases}):
+        check_one_version(rows, path, code_version(scope))
     done = {r["key"] for r in rows}
     todo = [c for c in cases if c.key not in done]
     if not todo:
@@ -146,12 +188,12 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
                     try:
                         row = ray.get(ref)
                     except Exception as exc:  # noqa: BLE001  (a worker died: record it)
-                        row = {**asdict(case), "key": case.key, "status": "error",
-                               "sinkage_mm": "", "wall_s": "", "max_geom_depth_ratio": "",
-                               "packing_bulk": "", "curve": "",
+                        row = {**_case_columns(case), "status": "error", "sinkage_mm": "",
+                               "wall_s": "", "max_geom_depth_ratio": "", "packing_bulk": "",
+                               "runout_diameters": "", "curve": "", "peak_load_N": "",
                                "message": f"worker: {type(exc).__name__}: {exc}", "worker": "",
                                "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S"),
-                               "code_version": code_version()}
+                               "code_version": code_version(case.scope)}
                     rows.append(row)
                     write_results(path, rows)
                     finished += 1

@@ -1,0 +1,445 @@
+"""The DEM campaign distilled: sinkage from tabulated ensemble curves, in microseconds.
+
+The env needs a sinkage model that costs microseconds and answers what the DEM answers. This
+module turns a campaign (``sinkenv sweep`` rows, one per footprint, each a load-sinkage curve)
+into a model of the sinkage as a function of load, slope, entry speed, soil and gravity, with
+an uncertainty, and says how well it predicts slopes it has not seen.
+
+Scaling: loads are taken as a fraction of the planet's bench peak, ``F* = F / (66 N g/9.81)``
+(the same robot's weight share on any planet, as the study compared the Moon with the Earth),
+and a gravity between two of the campaign's is interpolated linearly in ``log g`` at the same
+``F*``. (A rigid cohesionless bed under loads scaled with g sinks the same; the gripper's
+springs, which do not scale with g, make the curves of two gravities differ, smoothly.)
+
+Two model classes, compared by :func:`leave_one_slope_out` on the campaign itself (the choice
+is the measured one, recorded with the fitted model):
+
+- ``"table"``: each campaign slope's ensemble mean curve, made monotone in load (pool-adjacent
+  violators), on a common grid of ``F*``; across slopes a monotone-preserving cubic (PCHIP, C1)
+  at each load; evaluated by bilinear interpolation on a 0.5-degree x ``F*`` grid tabulated at
+  fit time (monotone in load by construction, smooth in slope to the grid).
+- ``"power"``: each slope's curve fitted by ``z = a F*^n`` (least squares on the logs), and
+  ``log a``, ``n`` interpolated across slopes by PCHIP: two numbers a slope, smoother, biased
+  where a curve is not a power law.
+
+Uncertainty: the stated half-width (95 %) at a point is ``hypot(ci, e z)``: ``ci`` the
+campaign ensemble's own CI there (interpolated like the mean), ``e`` the model's relative
+interpolation error, measured at fit time by leaving out each interior slope of the data it
+is given (a 95 % quantile of the relative misses). Outside the campaign's domain the model
+warns within 10 % of a bound and refuses beyond, naming the bound.
+
+Slope failure comes from the campaign: a case whose every bed failed (the surface kept
+flowing, :mod:`sinkenv.slope_verdict`) is a failed slope; the model fails from the midpoint
+between the last standing and the first failed campaign slope on.
+"""
+from __future__ import annotations
+
+import bisect
+import json
+import math
+import warnings
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from sinkenv.constants import BENCH_PEAK_LOAD, GRAVITY
+
+EARTH_G = GRAVITY["earth"]
+
+#: the model classes :func:`fit` knows
+MODEL_CLASSES = ("table", "power")
+#: how far past a bound of the campaign the model warns instead of refusing (fraction)
+WARN_MARGIN = 0.10
+#: the slope grid the table model is tabulated on, deg
+SLOPE_STEP = 0.5
+#: points of the common F* grid every curve is put on
+N_LOAD = 40
+
+
+# ---------------------------------------------------------------------------------------------
+# the campaign as ensemble curves
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class EnsembleCurve:
+    """One campaign case: the mean over beds of the load-sinkage curve, on an ``F*`` grid.
+
+    ``f_star`` load / the planet's bench peak; ``mean_mm`` and ``ci_mm`` (95 % half-width over
+    beds; nan with one bed) at each; ``failed``: every bed of the case was a slope failure
+    (``mean_mm`` then empty)."""
+
+    soil: str
+    gravity: float
+    entry: str
+    slope_deg: float
+    f_star: list[float]
+    mean_mm: list[float]
+    ci_mm: list[float]
+    n_beds: int
+    failed: bool = False
+
+
+def pool_adjacent_violators(y: Sequence[float]) -> np.ndarray:
+    """The non-decreasing sequence closest to ``y`` in least squares (isotonic regression)."""
+    vals: list[float] = []
+    sizes: list[int] = []
+    for v in np.asarray(y, dtype=float):
+        vals.append(float(v))
+        sizes.append(1)
+        while len(vals) > 1 and vals[-2] > vals[-1]:
+            n = sizes[-2] + sizes[-1]
+            vals[-2] = (vals[-2] * sizes[-2] + vals[-1] * sizes[-1]) / n
+            sizes[-2] = n
+            vals.pop()
+            sizes.pop()
+    return np.repeat(vals, sizes)
+
+
+def peak_load(gravity: float) -> float:
+    """The planet's bench peak, N (66 N x g / 9.81): the unit of ``F*``."""
+    return BENCH_PEAK_LOAD * gravity / EARTH_G
+
+
+def ensemble_curves(rows: Iterable[dict], n_load: int = N_LOAD) -> list[EnsembleCurve]:
+    """The campaign's cases from ``sinkenv sweep`` rows (a row per bed or per footprint).
+
+    Rows of one case (soil, gravity, entry, slope) are grouped by bed seed; each footprint's
+    curve is put on a common ``F*`` grid (linear interpolation; the grid spans what every row
+    of the case covers), a bed's curve is its footprints' mean, and the case's is the mean
+    over beds with a Student-t CI over beds (:func:`sinkenv.stats.mean_ci`). Error rows are
+    skipped; a case whose rows are all slope failures is ``failed``."""
+    from sinkenv.constants import gravity_value
+    from sinkenv.stats import mean_ci
+
+    cases: dict[tuple, dict] = {}
+    for r in rows:
+        if r["status"] == "error":
+            continue
+        g = gravity_value(r["gravity"])
+        key = (r["soil"], g, r["entry"], float(r["slope_deg"]))
+        c = cases.setdefault(key, {"beds": {}, "failed": 0, "ok": 0})
+        if r["status"] == "slope_failure":
+            c["failed"] += 1
+            continue
+        c["ok"] += 1
+        curve = json.loads(r["curve"])
+        f = np.asarray(curve["load_N"], float) / peak_load(g)
+        z = np.asarray(curve["sinkage_mm"], float)
+        c["beds"].setdefault(int(r["seed"]), []).append((f, z))
+    out = []
+    for (soil, g, entry, slope), c in sorted(cases.items()):
+        if not c["beds"]:
+            out.append(EnsembleCurve(soil, g, entry, slope, [], [], [], 0, failed=True))
+            continue
+        curves = [fz for beds in c["beds"].values() for fz in beds]
+        lo = max(f[0] for f, _ in curves)
+        hi = min(f[-1] for f, _ in curves)
+        grid = np.linspace(lo, hi, n_load)
+        bed_curves = np.array([np.mean([np.interp(grid, f, z) for f, z in fps], axis=0)
+                               for fps in c["beds"].values()])
+        stats = [mean_ci(bed_curves[:, k]) for k in range(n_load)]
+        out.append(EnsembleCurve(soil, g, entry, slope, grid.tolist(),
+                                 [m for m, _ in stats], [ci for _, ci in stats],
+                                 len(bed_curves)))
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# the model
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class _Sheet:
+    """One (soil, entry, gravity) of the model: a table over slope x F*."""
+
+    slopes: list[float]          # the tabulated slope grid, deg
+    f_star: list[float]          # the common F* grid
+    mean_mm: list[list[float]]   # [slope][f*]
+    ci_mm: list[list[float]]     # [slope][f*]
+    fail_from_deg: float | None  # slope failure from here on (None: never in the campaign)
+    campaign_slopes: list[float]
+
+
+@dataclass
+class DistilledSinkage:
+    """The distilled model: ``sinkage(load, slope_deg, gravity, speed, soil)``; see the module
+    docstring. Build it with :func:`fit`; :meth:`save` / :meth:`load` keep it as JSON."""
+
+    model_class: str
+    sheets: dict[str, _Sheet]            # key "soil|entry|g"
+    relative_error: float                # e of the uncertainty (95 % quantile, fit data)
+    provenance: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        # lookups the footstep makes, precomputed: (soil, entry) -> sorted gravities, and the
+        # sheets by (soil, entry, g)
+        self._by = {}
+        self._gs: dict[tuple[str, str], list[float]] = {}
+        for k, sheet in self.sheets.items():
+            soil, entry, g = k.split("|")
+            self._by[(soil, entry, float(g))] = sheet
+            self._gs.setdefault((soil, entry), []).append(float(g))
+        for v in self._gs.values():
+            v.sort()
+        self._soils = sorted({s for s, _ in self._gs})
+
+    # -- evaluation ---------------------------------------------------------------------------
+    @staticmethod
+    def _bounded(name: str, value: float, lo: float, hi: float, unit: str) -> float:
+        """``value`` clipped into [lo, hi]: a warning within :data:`WARN_MARGIN` of the domain's
+        width past a bound (of the bound itself where the domain is one value), a ValueError
+        naming the bound further."""
+        if lo <= value <= hi:
+            return value
+        if not math.isfinite(value):
+            raise ValueError(f"{name} must be finite, got {value!r}")
+        margin = WARN_MARGIN * ((hi - lo) if hi > lo else abs(hi))
+        bound, past = (lo, lo - value) if value < lo else (hi, value - hi)
+        if past <= 1e-12 * max(1.0, abs(bound)):
+            return bound
+        if past > margin:
+            raise ValueError(f"{name} = {value:g} {unit} is outside the campaign's domain "
+                             f"[{lo:g}, {hi:g}] {unit} by more than {100 * WARN_MARGIN:.0f} % "
+                             f"(bound {bound:g} {unit})")
+        warnings.warn(f"{name} = {value:g} {unit} is past the campaign's bound {bound:g} {unit} "
+                      f"(within {100 * WARN_MARGIN:.0f} %): the value at the bound is used",
+                      stacklevel=4)
+        return bound
+
+    @staticmethod
+    def _cell(grid: list[float], x: float) -> tuple[int, float]:
+        """(i, t): x lies at fraction t between grid[i] and grid[i + 1] (clipped to the grid)."""
+        n = len(grid)
+        if n == 1:
+            return 0, 0.0
+        i = bisect.bisect_right(grid, x) - 1
+        i = 0 if i < 0 else (n - 2 if i > n - 2 else i)
+        t = (x - grid[i]) / (grid[i + 1] - grid[i])
+        return i, (0.0 if t < 0.0 else (1.0 if t > 1.0 else t))
+
+    def _sheet_value(self, sheet: _Sheet, slope: float, f_star: float) -> tuple[float, float]:
+        """Bilinear (slope, F*) value of the sheet's mean and CI, mm (``self`` unused)."""
+        i, ts = DistilledSinkage._cell(sheet.slopes, slope)
+        j, tf = DistilledSinkage._cell(sheet.f_star, f_star)
+        i1 = i + 1 if len(sheet.slopes) > 1 else i
+        m, c = sheet.mean_mm, sheet.ci_mm
+        a, b = m[i], m[i1]
+        mean = ((1 - ts) * ((1 - tf) * a[j] + tf * a[j + 1])
+                + ts * ((1 - tf) * b[j] + tf * b[j + 1]))
+        a, b = c[i], c[i1]
+        ci = ((1 - ts) * ((1 - tf) * a[j] + tf * a[j + 1])
+              + ts * ((1 - tf) * b[j] + tf * b[j + 1]))
+        return mean, ci
+
+    def sinkage(self, load: float, slope_deg: float, gravity: float = EARTH_G,
+                speed: float = 0.0, soil: str = "toyoura") -> tuple[float, float, bool]:
+        """(sinkage m, its 95 % half-width m, slope failed) of one footstep: ``load`` N on
+        ``slope_deg``, under ``gravity`` m/s^2, at entry ``speed`` (0 the bench's slow entry,
+        1 its fast one; linear between), zero at the planet's preload (5 N x g / 9.81)."""
+        speed = self._bounded("speed", float(speed), 0.0, 1.0, "")
+        if speed <= 0.0:
+            z, u, failed = self._entry_value(load, slope_deg, gravity, soil, "slow")
+        elif speed >= 1.0:
+            z, u, failed = self._entry_value(load, slope_deg, gravity, soil, "fast")
+        else:
+            z0, u0, f0 = self._entry_value(load, slope_deg, gravity, soil, "slow")
+            z1, u1, f1 = self._entry_value(load, slope_deg, gravity, soil, "fast")
+            failed = f0 or f1
+            z, u = (1 - speed) * z0 + speed * z1, (1 - speed) * u0 + speed * u1
+        return (math.nan, math.nan, True) if failed else (1e-3 * z, 1e-3 * u, False)
+
+    def _entry_value(self, load, slope_deg, gravity, soil, entry):
+        gs = self._gs.get((soil, entry))
+        if gs is None:
+            raise ValueError(f"soil must be one of the campaign's {self._soils} (entry "
+                             f"{entry!r}), got {soil!r}")
+        g = self._bounded("gravity", float(gravity), gs[0], gs[-1], "m/s^2")
+        k = bisect.bisect_left(gs, g)
+        if k < len(gs) and gs[k] == g:
+            pair, t = (gs[k],), 0.0
+        else:
+            pair = (gs[k - 1], gs[k])
+            t = (math.log(g) - math.log(pair[0])) / (math.log(pair[1]) - math.log(pair[0]))
+        f_star = float(load) / (BENCH_PEAK_LOAD * g / EARTH_G)
+        slope = float(slope_deg)
+        m = c = 0.0
+        for w, gk in zip((1.0 - t, t), pair) if len(pair) == 2 else ((1.0, pair[0]),):
+            sheet = self._by[(soil, entry, gk)]
+            if sheet.fail_from_deg is not None:
+                if slope >= sheet.fail_from_deg:
+                    return math.nan, math.nan, True
+                s = self._bounded("slope_deg", slope, sheet.campaign_slopes[0],
+                                  sheet.fail_from_deg, "deg")
+            else:
+                s = self._bounded("slope_deg", slope, sheet.campaign_slopes[0],
+                                  sheet.campaign_slopes[-1], "deg")
+            f = self._bounded("load / planet's bench peak", f_star, sheet.f_star[0],
+                              sheet.f_star[-1], "")
+            mk, ck = self._sheet_value(sheet, s, f)
+            m += w * mk
+            c += w * (ck if ck == ck else 0.0)
+        return m, math.hypot(c, self.relative_error * m), False
+
+    # -- storage ------------------------------------------------------------------------------
+    def save(self, path: str | Path) -> Path:
+        from sinkenv.io import write_json_atomic
+
+        doc = {"model_class": self.model_class, "relative_error": self.relative_error,
+               "provenance": self.provenance,
+               "sheets": {k: asdict(v) for k, v in self.sheets.items()}}
+        return write_json_atomic(path, doc)
+
+    @classmethod
+    def load(cls, path: str | Path) -> "DistilledSinkage":
+        doc = json.loads(Path(path).read_text())
+        return cls(doc["model_class"], {k: _Sheet(**v) for k, v in doc["sheets"].items()},
+                   float(doc["relative_error"]), doc.get("provenance", {}))
+
+
+# ---------------------------------------------------------------------------------------------
+# fitting
+# ---------------------------------------------------------------------------------------------
+def _across_slopes(slopes: np.ndarray, values: np.ndarray, grid: np.ndarray) -> np.ndarray:
+    """Each column of ``values`` (one row per campaign slope) carried onto the slope ``grid``
+    by PCHIP (linear with two slopes, constant with one)."""
+    from scipy.interpolate import PchipInterpolator
+
+    if len(slopes) == 1:
+        return np.repeat(values, len(grid), axis=0)
+    if len(slopes) == 2:
+        return np.stack([np.interp(grid, slopes, values[:, k]) for k in range(values.shape[1])],
+                        axis=1)
+    return PchipInterpolator(slopes, values, axis=0)(grid)
+
+
+def _power_curves(f: np.ndarray, means: np.ndarray, slopes: np.ndarray,
+                  grid: np.ndarray) -> np.ndarray:
+    """The ``power`` class: z = a F*^n fitted per slope (logs, z > 0 only), log a and n
+    carried across slopes by PCHIP, evaluated on the F* grid."""
+    params = []
+    for z in means:
+        ok = z > 1e-6
+        if ok.sum() < 2:
+            raise ValueError("the power model needs at least two positive sinkages a curve")
+        n, log_a = np.polyfit(np.log(f[ok]), np.log(z[ok]), 1)
+        params.append((log_a, n))
+    p = _across_slopes(slopes, np.array(params), grid)
+    return np.exp(p[:, :1]) * f[None, :] ** p[:, 1:2]
+
+
+def _sheet(curves: list[EnsembleCurve], model_class: str) -> _Sheet:
+    """One (soil, entry, gravity) sheet from its campaign slopes."""
+    standing = sorted((c for c in curves if not c.failed), key=lambda c: c.slope_deg)
+    failed = sorted(c.slope_deg for c in curves if c.failed)
+    if not standing:
+        raise ValueError(f"every slope of {curves[0].soil}/{curves[0].entry}/g "
+                         f"{curves[0].gravity:g} failed: nothing to fit")
+    lo = max(c.f_star[0] for c in standing)
+    hi = min(c.f_star[-1] for c in standing)
+    f = np.linspace(lo, hi, N_LOAD)
+    slopes = np.array([c.slope_deg for c in standing])
+    means = np.array([pool_adjacent_violators(np.interp(f, c.f_star, c.mean_mm))
+                      for c in standing])
+    cis = np.array([np.interp(f, c.f_star, np.nan_to_num(c.ci_mm, nan=0.0)) for c in standing])
+    s_grid = np.arange(slopes[0], slopes[-1] + 1e-9, SLOPE_STEP)
+    if s_grid[-1] < slopes[-1]:
+        s_grid = np.append(s_grid, slopes[-1])
+    if model_class == "table":
+        table = _across_slopes(slopes, means, s_grid)
+    elif model_class == "power":
+        table = _power_curves(f, means, slopes, s_grid)
+    else:
+        raise ValueError(f"model_class must be one of {MODEL_CLASSES}, got {model_class!r}")
+    table = np.array([pool_adjacent_violators(row) for row in table])  # monotone in load
+    ci = np.clip(_across_slopes(slopes, cis, s_grid), 0.0, None)
+    above = [s for s in failed if s > slopes[-1]]
+    fail_from = 0.5 * (slopes[-1] + above[0]) if above else None
+    return _Sheet(s_grid.tolist(), f.tolist(), table.tolist(), ci.tolist(), fail_from,
+                  slopes.tolist())
+
+
+def _key(soil: str, entry: str, g: float) -> str:
+    return f"{soil}|{entry}|{g!r}"
+
+
+def _groups(curves: list[EnsembleCurve]) -> dict[str, list[EnsembleCurve]]:
+    out: dict[str, list[EnsembleCurve]] = {}
+    for c in curves:
+        out.setdefault(_key(c.soil, c.entry, c.gravity), []).append(c)
+    return out
+
+
+def fit(curves: list[EnsembleCurve], model_class: str = "table",
+        provenance: dict | None = None, relative_error: float | None = None) -> DistilledSinkage:
+    """The model of ``model_class`` on the campaign ``curves``; its ``relative_error`` is
+    measured by leaving out each interior slope of these curves (unless given)."""
+    if model_class not in MODEL_CLASSES:
+        raise ValueError(f"model_class must be one of {MODEL_CLASSES}, got {model_class!r}")
+    groups = _groups(curves)
+    sheets = {k: _sheet(v, model_class) for k, v in groups.items()}
+    if relative_error is None:
+        misses = [m for v in groups.values() for m in _group_misses(v, model_class)[0]]
+        relative_error = _quantile95(misses)
+    return DistilledSinkage(model_class, sheets, relative_error, provenance or {})
+
+
+def _quantile95(misses: list[float]) -> float:
+    return float(np.quantile(np.abs(misses), 0.95)) if misses else 0.0
+
+
+def _points(held: EnsembleCurve, sheet: _Sheet):
+    """The held-out curve's points that a miss is measured at: past the first half millimetre
+    (the curve's zero at the preload makes relative misses meaningless there), inside the
+    sheet's loads."""
+    for f, z, ci in zip(held.f_star, held.mean_mm, held.ci_mm):
+        if z > 0.5 and sheet.f_star[0] <= f <= sheet.f_star[-1]:
+            yield f, z
+
+
+def _group_misses(own: list[EnsembleCurve], model_class: str):
+    """Leave each interior standing slope of one (soil, entry, gravity) out: the relative
+    misses (model - DEM) / DEM at its loads, all together and per held-out curve."""
+    standing = sorted((c for c in own if not c.failed), key=lambda c: c.slope_deg)
+    out, per = [], []
+    for held in standing[1:-1]:
+        sheet = _sheet([c for c in own if c is not held], model_class)
+        rel = [(DistilledSinkage._sheet_value(None, sheet, held.slope_deg, f)[0] - z) / z
+               for f, z in _points(held, sheet)]
+        out += rel
+        per.append((held, sheet, rel))
+    return out, per
+
+
+def leave_one_slope_out(curves: list[EnsembleCurve], model_class: str = "table") -> dict:
+    """Leave-one-slope-out cross-validation: each interior campaign slope is left out and the
+    model fitted to the rest predicts its curve. Reports the relative misses against the DEM's
+    ensemble means (mean and max over loads and slopes; per held-out slope at its loads and at
+    the bench peak), and how often the stated uncertainty covers the held-out mean: the model
+    fitted without the slope, its ``e`` measured on what that model was given."""
+    groups = _groups(curves)
+    by_group = {k: _group_misses(v, model_class) for k, v in groups.items()}
+    report, misses = [], []
+    covered = total = 0
+    for k, (all_rel, per) in by_group.items():
+        others = [m for k2, (rel2, _) in by_group.items() if k2 != k for m in rel2]
+        for held, sheet, rel in per:
+            if not rel:
+                continue
+            misses += rel
+            inner = _group_misses([c for c in groups[k] if c is not held], model_class)[0]
+            e = _quantile95(others + inner)
+            for f, z in _points(held, sheet):
+                m, c = DistilledSinkage._sheet_value(None, sheet, held.slope_deg, f)
+                covered += abs(m - z) <= math.hypot(c, e * m)
+                total += 1
+            at_peak = DistilledSinkage._sheet_value(None, sheet, held.slope_deg, 1.0)[0]
+            z_peak = float(np.interp(1.0, held.f_star, held.mean_mm))
+            report.append({"soil": held.soil, "entry": held.entry, "gravity": held.gravity,
+                           "slope_deg": held.slope_deg,
+                           "mean_abs_percent": 100 * float(np.mean(np.abs(rel))),
+                           "max_abs_percent": 100 * float(np.max(np.abs(rel))),
+                           "peak_percent": 100 * (at_peak - z_peak) / z_peak})
+    return {"model_class": model_class, "held_out": report,
+            "mean_abs_percent": 100 * float(np.mean(np.abs(misses))) if misses else None,
+            "max_abs_percent": 100 * float(np.max(np.abs(misses))) if misses else None,
+            "coverage": covered / total if total else None, "n_points": total}

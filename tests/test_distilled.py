@@ -1,0 +1,156 @@
+"""The distilled model: monotone in load, smooth in slope, scaled in gravity, honest about its
+domain and its error. Checked on a synthetic campaign whose truth is known."""
+from __future__ import annotations
+
+import json
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from sinkenv.distilled import (DistilledSinkage, EnsembleCurve, ensemble_curves, fit,
+                               leave_one_slope_out, peak_load, pool_adjacent_violators)
+
+F0 = 5.0 / 66.0  # the preload as a fraction of the peak: zero sinkage there
+
+
+def truth_mm(f_star, slope, g=9.81, entry="slow"):
+    """A smooth campaign: deeper on slopes and (a little) under weaker gravity and fast entry."""
+    a = 12.0 * (1.0 + (slope / 28.0) ** 2) * (1.0 + 0.08 * math.log(9.81 / g))
+    a *= 1.05 if entry == "fast" else 1.0
+    x = np.clip((np.asarray(f_star) - F0) / (1.0 - F0), 0.0, None)
+    return a * x**0.9
+
+
+def campaign(noise=0.02, seed=0, failed_from=None, soils=(("toyoura", (9.81,)),
+                                                         ("regolith", (1.62, 3.71, 9.81)))):
+    rng = np.random.default_rng(seed)
+    f = np.linspace(F0, 1.5, 30)
+    out = []
+    for soil, gs in soils:
+        for g in gs:
+            for entry in ("slow", "fast"):
+                for slope in range(0, 40, 5):
+                    if failed_from is not None and slope >= failed_from:
+                        out.append(EnsembleCurve(soil, g, entry, float(slope), [], [], [], 0,
+                                                 failed=True))
+                        continue
+                    z = truth_mm(f, slope, g, entry) * (1 + noise * rng.standard_normal())
+                    out.append(EnsembleCurve(soil, g, entry, float(slope), f.tolist(),
+                                             z.tolist(), (0.05 * z + 0.1).tolist(), 3))
+    return out
+
+
+@pytest.fixture(scope="module")
+def model():
+    return fit(campaign(), "table")
+
+
+def test_pool_adjacent_violators_gives_the_closest_nondecreasing_sequence():
+    assert pool_adjacent_violators([1, 3, 2, 4]).tolist() == [1, 2.5, 2.5, 4]
+    assert pool_adjacent_violators([3, 2, 1]).tolist() == [2, 2, 2]
+
+
+def test_the_sinkage_grows_with_load_everywhere(model):
+    for slope in np.arange(0, 35.1, 2.5):
+        for g in (1.62, 2.5, 3.71, 9.81):
+            z = [model.sinkage(f, slope, g, 0.3, "regolith")[0]
+                 for f in np.linspace(peak_load(g) * 0.1, peak_load(g) * 1.5, 50)]
+            assert np.all(np.diff(z) >= -1e-15), (slope, g)
+
+
+def test_the_sinkage_is_smooth_in_slope(model):
+    zs = np.array([model.sinkage(66.0, s, 9.81, 0.0, "toyoura")[0]
+                   for s in np.arange(0, 35.01, 0.25)])
+    steps = np.abs(np.diff(zs))
+    assert steps.max() < 5 * np.median(steps) + 1e-6  # no jump at a campaign slope
+
+
+def test_it_answers_what_the_campaign_answers_at_its_own_slopes(model):
+    for slope in (0, 15, 30):
+        z, u, failed = model.sinkage(66.0, slope, 9.81, 0.0, "toyoura")
+        assert not failed
+        assert 1e3 * z == pytest.approx(truth_mm(1.0, slope), rel=0.05)
+        assert u > 0
+
+
+def test_a_gravity_between_the_campaigns_interpolates_in_log_g(model):
+    g = math.sqrt(1.62 * 3.71)
+    z = 1e3 * model.sinkage(peak_load(g), 12.0, g, 0.0, "regolith")[0]
+    lo = 1e3 * model.sinkage(peak_load(3.71), 12.0, 3.71, 0.0, "regolith")[0]
+    hi = 1e3 * model.sinkage(peak_load(1.62), 12.0, 1.62, 0.0, "regolith")[0]
+    assert min(lo, hi) <= z <= max(lo, hi)
+    assert z == pytest.approx(truth_mm(1.0, 12.0, g), rel=0.06)
+
+
+def test_an_entry_speed_between_slow_and_fast_lies_between_them(model):
+    slow, fast = (model.sinkage(50.0, 20.0, 9.81, s, "toyoura")[0] for s in (0.0, 1.0))
+    mid = model.sinkage(50.0, 20.0, 9.81, 0.5, "toyoura")[0]
+    assert mid == pytest.approx(0.5 * (slow + fast))
+
+
+def test_leave_one_slope_out_measures_the_interpolation_and_covers_it():
+    cv = leave_one_slope_out(campaign(), "table")
+    assert cv["mean_abs_percent"] < 5.0 and cv["max_abs_percent"] < 10.0
+    assert cv["coverage"] >= 0.9
+    assert {r["slope_deg"] for r in cv["held_out"]} == {5.0, 10.0, 15.0, 20.0, 25.0, 30.0}
+
+
+def test_the_classes_are_compared_by_the_same_cross_validation():
+    # curves that start at the preload are no power law of the load: the power class is
+    # biased there, and the cross-validation shows it
+    data = campaign(soils=(("toyoura", (9.81,)),))
+    table, power = (leave_one_slope_out(data, c) for c in ("table", "power"))
+    assert table["mean_abs_percent"] < power["mean_abs_percent"]
+    assert power["n_points"] == table["n_points"] > 0
+
+
+def test_slope_failure_comes_from_the_campaign():
+    m = fit(campaign(failed_from=35, soils=(("toyoura", (9.81,)),)))
+    assert m.sinkage(66.0, 32.0, soil="toyoura")[2] is False
+    assert m.sinkage(66.0, 33.0, soil="toyoura")[2] is True  # past the midpoint 32.5
+    assert m.sinkage(66.0, 40.0, soil="toyoura")[2] is True
+
+
+def test_outside_the_domain_it_warns_near_a_bound_and_refuses_beyond(model):
+    with pytest.warns(UserWarning, match="past the campaign's bound 35"):
+        model.sinkage(66.0, 37.0, soil="toyoura")
+    with pytest.raises(ValueError, match=r"slope_deg = 45 deg is outside .* \(bound 35 deg\)"):
+        model.sinkage(66.0, 45.0, soil="toyoura")
+    with pytest.raises(ValueError, match=r"gravity = 1.62 m/s\^2 is outside .*bound 9.81"):
+        model.sinkage(10.0, 0.0, 1.62, soil="toyoura")  # Toyoura was run on Earth only
+    with pytest.warns(UserWarning, match="past the campaign's bound 1.62"):
+        model.sinkage(10.0, 0.0, 1.2, soil="regolith")
+    with pytest.raises(ValueError, match="load / planet's bench peak"):
+        model.sinkage(200.0, 0.0, soil="toyoura")
+    with pytest.raises(ValueError, match="soil must be one of the campaign's"):
+        model.sinkage(66.0, 0.0, soil="basalt")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        model.sinkage(66.0, 35.0, soil="toyoura")  # on the bound: no warning
+
+
+def test_the_model_saves_and_loads_to_the_same_numbers(model, tmp_path):
+    path = model.save(tmp_path / "m.json")
+    again = DistilledSinkage.load(path)
+    for args in ((66.0, 17.0, 9.81, 0.2, "toyoura"), (8.0, 3.0, 2.0, 1.0, "regolith")):
+        assert again.sinkage(*args) == model.sinkage(*args)
+
+
+def test_campaign_rows_become_ensemble_curves_with_their_ci_over_beds():
+    def row(seed, x, scale, status="ok"):
+        f = [5.0, 30.0, 66.0]
+        return {"status": status, "soil": "toyoura", "gravity": "earth", "entry": "slow",
+                "slope_deg": "10.0", "seed": str(seed), "footprint_mm": str(x),
+                "curve": json.dumps({"load_N": f, "sinkage_mm": [0.0, 5 * scale, 10 * scale]})}
+
+    rows = [row(0, -30, 1.0), row(0, 30, 1.2), row(1, 0, 0.9), row(1, 30, 1.1),
+            row(2, 0, 0.0, "error")]
+    (c,) = ensemble_curves(rows, n_load=3)
+    beds = np.array([1.1, 1.0]) * 10.0  # bed means at 66 N
+    assert c.n_beds == 2 and c.mean_mm[-1] == pytest.approx(beds.mean())
+    from sinkenv.stats import mean_ci
+
+    assert c.ci_mm[-1] == pytest.approx(mean_ci(beds)[1])
+    assert c.f_star[0] == pytest.approx(5.0 / 66.0) and c.f_star[-1] == pytest.approx(1.0)
