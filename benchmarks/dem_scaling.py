@@ -74,7 +74,8 @@ def main(argv=None) -> dict:
         eng = DEMEngine(pos, rad, material, box=box)
         resettle = settle(eng, t_max=0.5)
         pack = packing_fraction(eng.pos, eng.radius, box)
-        bed = {"n": n, "box_m": box, "dt_s": eng.dt, "prepare_s": prep,
+        bed = {"n": n, "pair_kernel": eng.pair_kernel, "box_m": box, "dt_s": eng.dt,
+               "prepare_s": prep,
                "settle_info": info, "resettle": resettle, "packing": pack,
                "pairs_per_particle": eng.n_pairs / n,
                "contacts_per_particle": eng.n_contacts / n,
@@ -93,6 +94,9 @@ def main(argv=None) -> dict:
               f"packing bulk {pack['bulk']:.3f} overall {pack['overall']:.3f}; "
               f"contacts/N {bed['contacts_per_particle']:.2f}", flush=True)
     results["numba_threading_layer"] = numba.threading_layer()
+    from sinkenv.io import provenance
+
+    results["provenance"] = provenance()
     if args.json is not None:
         write_json_atomic(args.json, results)
     return results

@@ -45,12 +45,16 @@ def install(timers: dict) -> None:
 
 
 def split_fused(eng, n: int = 200) -> dict:
-    """Time ``n`` calls of the pair kernel and of the particle pass on ``eng``'s current state
-    (the bed at the end of the footstep), and ``n`` fused steps, s per step each. The two
-    parts' share of a fused step is what the profile reports for ``run_steps``."""
+    """Time ``n`` calls of the pair kernel, ``n`` of the pair kernel followed by the particle
+    pass (a step without the checks; the particle pass is the difference), and ``n`` fused
+    steps, on ``eng``'s state at the end of the footstep (s per step each): the two parts'
+    shares of a fused step."""
+    import copy
+
     from sinkenv.dem.forces import pair_pass, particle_update
 
     eng.step(1)  # a valid list, no external load
+    fused = copy.deepcopy(eng)  # the pair kernel alone, repeated, winds the springs up: on a copy
     blocked = eng.pair_kernel == "blocked"
 
     def pairs():
@@ -65,15 +69,21 @@ def split_fused(eng, n: int = 200) -> dict:
                         eng._params, True, eng._pos_build, eng._klo, eng._khi, eng._disp,
                         eng._wall_ov, eng._speed2)
 
+    def step():  # what a fused step does, less the list and blow-up checks
+        pairs()
+        particles()
+
     out = {}
-    for name, f in (("pair_kernel", pairs), ("particle_pass", particles)):
+    for name, f in (("pair_and_particle_pass", step), ("pair_kernel", pairs)):
         f()
         t0 = time.perf_counter()
         for _ in range(n):
             f()
         out[f"{name}_s_per_step"] = (time.perf_counter() - t0) / n
+    out["particle_pass_s_per_step"] = (out["pair_and_particle_pass_s_per_step"]
+                                       - out["pair_kernel_s_per_step"])
     t0 = time.perf_counter()
-    eng.step(n)
+    fused.step(n)
     out["fused_s_per_step"] = (time.perf_counter() - t0) / n
     out["n_pairs"] = int(eng.n_pairs)
     out["n_contacts"] = int(np.count_nonzero(eng._flag))

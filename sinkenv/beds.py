@@ -5,8 +5,11 @@ Preparation (each step's criterion stated):
    fraction of 0.6, i.e. about 15-20 % more than the loose packing that results, so that the
    strike-off has material to remove (:func:`sinkenv.dem.bed.lattice_bed`). With
    ``fill_friction`` set, the grains land with that sliding friction instead of the soil's
-   (the usual DEM way to set the packing: lower friction while depositing packs denser); the
-   soil's own friction is restored from the strike-off on;
+   (the usual DEM way to set the packing: lower friction while depositing packs denser), and
+   with ``fill_rolling_friction`` that rolling friction: rolling resistance while the grains
+   land holds open packings that sliding friction alone cannot (sliding friction saturates
+   near a packing of 0.52 here, ``models/bench_calibration.json``); the soil's own friction
+   and rolling friction are restored from the strike-off on;
 2. settle under gravity normal to the floor until quiet (:func:`sinkenv.dem.bed.settle`:
    max translational speed < 5 mm/s and rms speed < 1 mm/s at 3 checks 10 ms apart);
 3. strike off: remove every sphere whose top is above ``depth`` (a blade at 100 mm) from the
@@ -107,6 +110,7 @@ class BedSpec:
     young_scale: float = 1.0
     rolling_friction: float | None = None
     fill_friction: float | None = None
+    fill_rolling_friction: float | None = None
     rest_time: float = REST_TIME
 
     def __post_init__(self) -> None:
@@ -126,6 +130,8 @@ class BedSpec:
             check_range("rolling_friction", self.rolling_friction, 0.0, 2.0)
         if self.fill_friction is not None:
             check_range("fill_friction", self.fill_friction, 0.0, 5.0)
+        if self.fill_rolling_friction is not None:
+            check_range("fill_rolling_friction", self.fill_rolling_friction, 0.0, 2.0)
         object.__setattr__(self, "box", (float(self.box[0]), float(self.box[1])))
         check_range("rest_time", self.rest_time, 0.0, 10.0, "s")
         for name in ("radius", "polydispersity", "depth", "slope_deg", "young_scale", "rest_time"):
@@ -271,10 +277,15 @@ def tilt(eng: DEMEngine, slope_deg: float, g: float, start_deg: float = 0.0) -> 
 
 
 def _fill_and_strike(spec: BedSpec, mat):
-    """Steps 1-3: lattice fill (with ``fill_friction`` if set), settle, strike off, settle."""
+    """Steps 1-3: lattice fill (with ``fill_friction`` and ``fill_rolling_friction`` if set),
+    settle, strike off, settle."""
     pos, rad = lattice_bed(spec.box, depth=spec.depth, radius=spec.radius, material=mat,
                            seed=spec.seed, polydispersity=spec.polydispersity)
-    fill_mat = mat if spec.fill_friction is None else mat.replace(friction=spec.fill_friction)
+    fill_mat = mat
+    if spec.fill_friction is not None:
+        fill_mat = fill_mat.replace(friction=spec.fill_friction)
+    if spec.fill_rolling_friction is not None:
+        fill_mat = fill_mat.replace(rolling_friction=spec.fill_rolling_friction)
     # the lattice rains from up to ~2.5 bed depths: soft (Young-scaled) grains overlap more on
     # impact than the 10 % guard of a resting bed; the guard is back once they have landed
     eng = DEMEngine(pos, rad, fill_mat, box=spec.box, gravity=(0.0, 0.0, -spec.gravity),
@@ -285,7 +296,7 @@ def _fill_and_strike(spec: BedSpec, mat):
     # history; with a fill friction, the soil's friction from now on (springs beyond its cap
     # slip at the next step, so the packing readjusts once: the fill's guards hold meanwhile)
     info["n_struck_off"] = eng.remove(lambda p, r: p[:, 2] + r > spec.depth)
-    if spec.fill_friction is not None:
+    if fill_mat is not mat:
         eng.set_material(mat)
     info["settle_strike"] = settle(eng, t_max=1.0)
     return eng, info

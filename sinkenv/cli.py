@@ -50,7 +50,8 @@ def _dem_settings(args: argparse.Namespace):
     kw = {}
     if args.radius_mm is not None:
         kw["radius"] = 1e-3 * args.radius_mm
-    for name in ("young_scale", "time_compression", "fill_friction", "gravity_scaling"):
+    for name in ("young_scale", "time_compression", "fill_friction", "fill_rolling_friction",
+                 "gravity_scaling"):
         if getattr(args, name, None) is not None:
             kw[name] = getattr(args, name)
     seeds, seed = getattr(args, "seeds", None), getattr(args, "seed", None)
@@ -142,8 +143,9 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
 
     lo, hi = args.bracket
     out = calibrate_fill_friction(args.soil, _dem_settings(args), entry=args.entry, lo=lo, hi=hi,
-                                  max_evals=args.max_evals, path=args.calibration_file)
-    print(f"{args.soil}: fill friction {out['fill_friction']:.4f} gives {out['sinkage_mm']:.2f} mm "
+                                  max_evals=args.max_evals, path=args.calibration_file,
+                                  knob=args.knob)
+    print(f"{args.soil}: {args.knob} {out[args.knob]:.4f} gives {out['sinkage_mm']:.2f} mm "
           f"at 0 deg (bench {out['target_mm']:.2f} mm), bed packing {out['packing_bulk']}")
     return 0
 
@@ -249,6 +251,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="DEM footprint offsets on each bed along x, mm (default -30,0,30)")
     b.add_argument("--fill-friction", type=float, default=None,
                    help="bed packing knob (default: the calibrated value)")
+    b.add_argument("--fill-rolling-friction", type=float, default=None,
+                   help="the second packing knob: rolling friction while the bed is filled "
+                        "(default: the calibrated value)")
     b.add_argument("--peak-load", type=float, default=None, help="N (default: 66 N x g/9.81)")
     b.add_argument("--preload", type=float, default=None,
                    help="N, the zero of sinkage (default: 5 N x g/9.81, as the peak scales)")
@@ -324,13 +329,17 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")
     c.add_argument("--entry", choices=["slow", "fast"], default="slow")
     c.add_argument("--bracket", type=lambda t: [float(x) for x in t.split(",")], default=[0.05, 0.65],
-                   help="fill-friction search interval")
+                   help="the knob's search interval")
+    c.add_argument("--knob", choices=["fill_friction", "fill_rolling_friction"],
+                   default="fill_friction",
+                   help="the packing knob fitted (fill_rolling_friction holds the fill friction "
+                        "at its calibrated value)")
     c.add_argument("--max-evals", type=int, default=6)
     c.add_argument("--calibration-file", type=Path, default=None)
     for name in ("radius_mm", "young_scale", "time_compression"):
         c.add_argument("--" + name.replace("_", "-"), type=float, default=None)
     c.add_argument("--seed", type=int, default=None)
-    c.set_defaults(func=_cmd_calibrate, fill_friction=None)
+    c.set_defaults(func=_cmd_calibrate, fill_friction=None, fill_rolling_friction=None)
 
     fm = sub.add_parser("fit-models", help="fit the cheap models (Bekker, RFT) to the 0-degree "
                         "point; writes models/fast_backends.json")

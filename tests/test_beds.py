@@ -57,7 +57,8 @@ def test_key_changes_with_everything_that_changes_the_bed():
                 BedSpec(**SMALL, soil="regolith"), BedSpec(**SMALL, slope_deg=10.0),
                 BedSpec(**SMALL, gravity="moon"), BedSpec(**SMALL, young_scale=0.1),
                 BedSpec(**SMALL, rolling_friction=0.3), BedSpec(**SMALL, polydispersity=0.0),
-                BedSpec(**SMALL, fill_friction=1.0), BedSpec(**SMALL, rest_time=0.2)]
+                BedSpec(**SMALL, fill_friction=1.0), BedSpec(**SMALL, rest_time=0.2),
+                BedSpec(**SMALL, fill_rolling_friction=0.5)]
     keys = {v.key() for v in variants}
     assert base.key() not in keys and len(keys) == len(variants)
 
@@ -141,7 +142,8 @@ def test_concurrent_workers_prepare_one_valid_bed(tmp_path):
 
 
 @pytest.mark.parametrize("kw,name", [(dict(radius=-1.0), "radius"), (dict(slope_deg=75.0), "slope_deg"),
-                                      (dict(soil="clay"), "clay"), (dict(gravity="pluto"), "gravity")])
+                                      (dict(soil="clay"), "clay"), (dict(gravity="pluto"), "gravity"),
+                                      (dict(fill_rolling_friction=3.0), "fill_rolling_friction")])
 def test_bad_spec_names_the_parameter(kw, name):
     with pytest.raises(ValueError, match=name):
         BedSpec(**kw)

@@ -59,15 +59,32 @@ def bench_calibration_path() -> Path:
 
 
 @lru_cache(maxsize=None)
-def calibrated_fill_friction(soil: str, radius: float) -> float | None:
-    """Fill friction fitted to the 0-degree bench sinkage for ``soil`` at ``radius`` (m), or None."""
+def _calibration_entry(soil: str, radius: float) -> dict | None:
     path = bench_calibration_path()
     if not path.is_file():
         return None
     from sinkenv.soils import calibration_key
 
-    entry = json.loads(path.read_text())["entries"].get(calibration_key(soil, radius))
+    return json.loads(path.read_text())["entries"].get(calibration_key(soil, radius))
+
+
+def reload_calibration() -> None:
+    """Read ``bench_calibration.json`` afresh at the next use (after a calibration wrote it)."""
+    _calibration_entry.cache_clear()
+
+
+def calibrated_fill_friction(soil: str, radius: float) -> float | None:
+    """Fill friction fitted to the 0-degree bench sinkage for ``soil`` at ``radius`` (m), or None."""
+    entry = _calibration_entry(soil, radius)
     return None if entry is None else float(entry["fill_friction"])
+
+
+def calibrated_fill_rolling_friction(soil: str, radius: float) -> float | None:
+    """Fill rolling friction fitted with it (None: not a knob of that calibration)."""
+    entry = _calibration_entry(soil, radius)
+    v = None if entry is None else entry.get("fill_rolling_friction")
+    return None if v is None else float(v)
+
 
 
 @dataclass(frozen=True)
@@ -80,9 +97,10 @@ class DEMSettings:
     ``radius``: particle radius; ``young_scale``: Young's modulus factor (softer grains allow
     a longer step, dt ~ E^-1/2); ``time_compression``: the load law run this many times faster
     (quasi-static as long as the sinkage does not change); ``box``/``depth``: the domain
-    (default the bench sandbox); ``fill_friction``: the packing knob of the bed preparation
-    (None: the calibrated value, :func:`calibrated_fill_friction`); ``substeps``: DEM steps
-    per MuJoCo step.
+    (default the bench sandbox); ``fill_friction`` and ``fill_rolling_friction``: the packing
+    knobs of the bed preparation, the grains' sliding and rolling friction while the bed is
+    filled (None: the calibrated values, :func:`calibrated_fill_friction`,
+    :func:`calibrated_fill_rolling_friction`); ``substeps``: DEM steps per MuJoCo step.
 
     The ensemble: ``seeds`` are independent beds (each filled, settled and tilted from its
     own random lattice), ``footprints`` the offsets (m, along the bed's x) of the gripper's
@@ -98,6 +116,7 @@ class DEMSettings:
     depth: float = SAND_DEPTH
     seeds: tuple[int, ...] = DEFAULT_BED_SEEDS
     fill_friction: float | None = None
+    fill_rolling_friction: float | None = None
     substeps: int = 1
     footprints: tuple[float, ...] = (-0.03, 0.0, 0.03)
     gravity_scaling: str = "similar"
@@ -141,6 +160,8 @@ class DEMSettings:
         check_int("substeps", self.substeps, 1, 100)
         if self.fill_friction is not None:
             check_range("fill_friction", self.fill_friction, 0.0, 5.0)
+        if self.fill_rolling_friction is not None:
+            check_range("fill_rolling_friction", self.fill_rolling_friction, 0.0, 2.0)
 
     @property
     def seed(self) -> int:
@@ -158,10 +179,14 @@ class DEMSettings:
             ff = calibrated_fill_friction(soil, self.radius)
         if ff is not None and ff == load_material(soil).friction:
             ff = None  # the soil's own friction: the same bed as no fill friction
+        fr = self.fill_rolling_friction
+        if fr is None:
+            fr = calibrated_fill_rolling_friction(soil, self.radius)
         return BedSpec(soil=soil, radius=float(self.radius), box=self.box,
                        depth=float(self.depth), slope_deg=float(slope_deg),
                        gravity=float(gravity), seed=int(self.seed if seed is None else seed),
-                       young_scale=self.modulus_factor(gravity), fill_friction=ff)
+                       young_scale=self.modulus_factor(gravity), fill_friction=ff,
+                       fill_rolling_friction=fr)
 
     def modulus_factor(self, gravity: float) -> float:
         """The factor on the soil's Young's modulus at ``gravity`` (m/s^2): ``young_scale``,
