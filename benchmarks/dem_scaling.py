@@ -55,6 +55,8 @@ def main(argv=None) -> dict:
     ap.add_argument("--json", type=Path, default=None, help="write results here")
     ap.add_argument("--sizes", default="10000,30000,100000")
     ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--pair-kernel", default="blocked", choices=("blocked", "scalar"),
+                    help="the engine's pair kernel (default: the engine's default, blocked)")
     ap.add_argument("--seconds", type=float, default=3.0, help="timing per measurement")
     ap.add_argument("--repeats", type=int, default=3, help="timings per thread count (best kept)")
     ap.add_argument("--cache", type=Path,
@@ -71,7 +73,7 @@ def main(argv=None) -> dict:
         pos, rad, info = settled_bed(n, box=box, radius=RADIUS, material=material,
                                      cache_dir=args.cache)
         prep = time.perf_counter() - t0
-        eng = DEMEngine(pos, rad, material, box=box)
+        eng = DEMEngine(pos, rad, material, box=box, pair_kernel=args.pair_kernel)
         resettle = settle(eng, t_max=0.5)
         pack = packing_fraction(eng.pos, eng.radius, box)
         bed = {"n": n, "pair_kernel": eng.pair_kernel, "box_m": box, "dt_s": eng.dt,
