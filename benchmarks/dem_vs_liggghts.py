@@ -153,27 +153,25 @@ def _punch_scene(pos, rad):
 
 
 def moving_sinkenv(pos, rad, mat, dt, skin, steps, threads, pair_kernel="blocked"):
-    """The disc pushed into the bed in sinkenv: one tool-contact call and one step a step."""
-    from sinkenv.coupling.geom_contacts import GeomContacts
+    """The disc pushed into the bed in sinkenv: a kinematic tool, one contact call and one
+    step a step."""
     from sinkenv.coupling.geometry import CYLINDER
+    from sinkenv.coupling.kinematic_tool import KinematicTool
 
     numba.set_num_threads(threads)
     scene = _punch_scene(pos, rad)
     eng = DEMEngine(pos, rad, mat, box=BOX, dt=dt, skin=skin, restitution_model="edem",
                     rolling_damping=ETA_R, pair_kernel=pair_kernel, max_overlap_ratio=0.3)
-    disc = GeomContacts(eng, [CYLINDER], [[0.5 * PUNCH_DIAMETER, 0.5 * PUNCH_THICKNESS, 0.0]],
-                        [0], 1)
-    centre = np.array([[0.5 * BOX[0], 0.5 * BOX[1], scene.disc_start + 0.5 * PUNCH_THICKNESS]])
-    gmat, v, w = np.eye(3).reshape(1, 9), np.array([[0.0, 0.0, -PUNCH_SPEED]]), np.zeros((1, 3))
+    disc = KinematicTool(eng, [CYLINDER], [[0.5 * PUNCH_DIAMETER, 0.5 * PUNCH_THICKNESS, 0.0]],
+                         start=[0.5 * BOX[0], 0.5 * BOX[1],
+                                scene.disc_start + 0.5 * PUNCH_THICKNESS],
+                         velocity=[0.0, 0.0, -PUNCH_SPEED])
     b0 = eng.n_builds
     t0 = time.perf_counter()
-    for k in range(steps):
-        gpos = centre + v * (k * dt)
-        f, tq, wrench = disc.compute(gpos, gmat, gpos, v, w)
-        eng.step(1, external_force=f, external_torque=tq)
+    wrench = disc.step(steps)
     wall = time.perf_counter() - t0
     return {"wall_s": wall, "particle_steps_per_s": eng.n * steps / wall,
-            "rebuilds": eng.n_builds - b0, "final_force_N": float(wrench[0, 2]),
+            "rebuilds": eng.n_builds - b0, "final_force_N": float(wrench[2]),
             "travel_m": PUNCH_SPEED * steps * dt}
 
 

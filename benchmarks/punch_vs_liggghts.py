@@ -164,28 +164,21 @@ def _sinkenv_punch(scene: Scene, eng, seed: int) -> tuple[list, list, float]:
     """The disc driven down through the particle-geom contacts; (face z, force, wall s)."""
     from tqdm import tqdm
 
-    from sinkenv.coupling.geom_contacts import GeomContacts
     from sinkenv.coupling.geometry import CYLINDER
+    from sinkenv.coupling.kinematic_tool import KinematicTool
 
-    centre = np.array([[0.5 * scene.box[0], 0.5 * scene.box[1],
-                        scene.disc_start + 0.5 * scene.disc_thickness]])
-    disc = GeomContacts(eng, [CYLINDER], [[0.5 * scene.disc_diameter,
-                                           0.5 * scene.disc_thickness, 0.0]], [0], 1)
-    gmat = np.eye(3).reshape(1, 9)
-    v = np.array([[0.0, 0.0, -scene.punch_speed]])
-    w = np.zeros((1, 3))
-    every = max(1, int(round(scene.record_dt / scene.dt)))
-    face, force = [], []
+    disc = KinematicTool(eng, [CYLINDER], [[0.5 * scene.disc_diameter,
+                                            0.5 * scene.disc_thickness, 0.0]],
+                         start=[0.5 * scene.box[0], 0.5 * scene.box[1],
+                                scene.disc_start + 0.5 * scene.disc_thickness],
+                         velocity=[0.0, 0.0, -scene.punch_speed])
     t1 = time.perf_counter()
-    for k in tqdm(range(scene.steps(scene.punch_time)), desc=f"sinkenv {seed}: punch",
-                  unit="step", leave=False, mininterval=5.0):
-        gpos = centre + v * (k * scene.dt)
-        f, tq, wrench = disc.compute(gpos, gmat, gpos, v, w)
-        eng.step(1, external_force=f, external_torque=tq)
-        if k % every == 0:
-            face.append(float(gpos[0, 2] - 0.5 * scene.disc_thickness))
-            force.append(float(wrench[0, 2]))
-    return face, force, time.perf_counter() - t1
+    with tqdm(total=scene.steps(scene.punch_time), desc=f"sinkenv {seed}: punch", unit="step",
+              leave=False, mininterval=5.0) as bar:
+        _, origin, wrench = disc.run(scene.steps(scene.punch_time) * scene.dt, scene.record_dt,
+                                     progress=lambda done, total: bar.update(1))
+    face = (origin[:, 2] - 0.5 * scene.disc_thickness).tolist()
+    return face, wrench[:, 2].tolist(), time.perf_counter() - t1
 
 
 def _threads() -> int:

@@ -6,7 +6,7 @@
 Each step is one call of sinkenv's scene API (docs/dem.md, "A scene of one's own"):
 random insertion in a region, a fall and a settle, a strike-off that keeps the engine and its
 contact histories, then a rigid disc (an analytic MuJoCo cylinder) driven down at a prescribed
-speed through the particle-geom contacts, its force logged. The defaults are issue 23's scene,
+speed (:class:`~sinkenv.coupling.kinematic_tool.KinematicTool`), its force logged. The defaults are issue 23's scene,
 the one `benchmarks/punch_vs_liggghts.py` runs in both codes (about 20 minutes on one core);
 the test suite runs it at a few hundred grains (`tests/test_examples.py`).
 """
@@ -16,8 +16,8 @@ import argparse
 
 import numpy as np
 
-from sinkenv.coupling.geom_contacts import GeomContacts
 from sinkenv.coupling.geometry import CYLINDER
+from sinkenv.coupling.kinematic_tool import KinematicTool
 from sinkenv.dem import DEMEngine, Material, random_insertion
 
 RADIUS = 0.004  # m
@@ -47,19 +47,11 @@ def punch(eng: DEMEngine, diameter: float, thickness: float, start_z: float, spe
     ``duration``; returns the face height and the grains' vertical force on it, every
     ``record_dt``."""
     lx, ly = eng.box
-    disc = GeomContacts(eng, [CYLINDER], [[0.5 * diameter, 0.5 * thickness, 0.0]], [0], 1)
-    centre = np.array([[0.5 * lx, 0.5 * ly, start_z + 0.5 * thickness]])
-    v, w, rot = np.array([[0.0, 0.0, -speed]]), np.zeros((1, 3)), np.eye(3).reshape(1, 9)
-    every = max(1, int(round(record_dt / eng.dt)))
-    face, force = [], []
-    for k in range(int(round(duration / eng.dt))):
-        gpos = centre + v * (k * eng.dt)
-        f, tq, wrench = disc.compute(gpos, rot, gpos, v, w)
-        eng.step(1, external_force=f, external_torque=tq)
-        if k % every == 0:
-            face.append(gpos[0, 2] - 0.5 * thickness)
-            force.append(wrench[0, 2])
-    return np.array(face), np.array(force)
+    disc = KinematicTool(eng, [CYLINDER], [[0.5 * diameter, 0.5 * thickness, 0.0]],
+                         start=[0.5 * lx, 0.5 * ly, start_z + 0.5 * thickness],
+                         velocity=[0.0, 0.0, -speed])
+    _, origin, wrench = disc.run(duration, record_dt)
+    return origin[:, 2] - 0.5 * thickness, wrench[:, 2]
 
 
 def main(argv=None) -> dict:
