@@ -89,3 +89,31 @@ def test_the_edge_checks_apply_to_any_tool():
         check_edges(1.2, [0.15], t=1.0, tool="disc")
     with pytest.raises(SimulationError, match="disc reached the sandbox floor"):
         check_edges(0.1, [-0.001], t=1.0, tool="disc")
+
+
+def test_half_extents_bound_every_geom_type_tightly_at_any_orientation():
+    """The bounding half-widths against points sampled on each geom's surface."""
+    from scipy.spatial.transform import Rotation
+
+    from sinkenv.coupling.edges import half_extents
+    from sinkenv.coupling.geometry import BOX, CAPSULE, CYLINDER, SPHERE
+
+    rng = np.random.default_rng(4)
+    th = np.linspace(0, 2 * np.pi, 721)
+    for _ in range(5):
+        rot = Rotation.random(random_state=rng).as_matrix()
+        size = {BOX: [0.01, 0.02, 0.03], CAPSULE: [0.01, 0.03, 0.0],
+                CYLINDER: [0.02, 0.01, 0.0], SPHERE: [0.015, 0.0, 0.0]}
+        pts = {BOX: np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+               * size[BOX],
+               CYLINDER: np.concatenate([np.c_[0.02 * np.cos(th), 0.02 * np.sin(th),
+                                               np.full_like(th, z)] for z in (-0.01, 0.01)])}
+        for t, local in pts.items():
+            reach = np.abs(local @ rot.T).max(axis=0)
+            got = half_extents([t], [size[t]], rot.reshape(1, 9))[0]
+            assert got == pytest.approx(reach, rel=1e-4, abs=1e-9)
+        axis = rot[:, 2]
+        got = half_extents([CAPSULE], [size[CAPSULE]], rot.reshape(1, 9))[0]
+        assert got == pytest.approx(np.abs(axis) * 0.03 + 0.01)
+        assert half_extents([SPHERE], [size[SPHERE]], rot.reshape(1, 9))[0] == pytest.approx(
+            [0.015] * 3)

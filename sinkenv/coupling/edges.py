@@ -11,31 +11,44 @@ Past these edges a result is not to be trusted, so the run stops with a
 """
 from __future__ import annotations
 
-import mujoco
-import numpy as np
+import math
 
+import numpy as np
+from numba import njit
+
+from sinkenv.coupling.geometry import BOX, CAPSULE, CYLINDER, SPHERE
 from sinkenv.errors import SimulationError
 
 
 def half_extents(gtype: np.ndarray, gsize: np.ndarray, gmat: np.ndarray) -> np.ndarray:
     """(G, 3) half-widths of each geom's bounding box along the bed's x, y, z: exact for
     sphere, capsule, cylinder and box (MuJoCo geom types and sizes; ``gmat`` (G, 9), the
-    geoms' rotation in the bed frame)."""
-    gtype, gsize = np.asarray(gtype), np.asarray(gsize, dtype=float).reshape(-1, 3)
-    a = np.abs(np.asarray(gmat, dtype=float).reshape(-1, 3, 3))  # |bed axis d . geom axis k|
-    r, h = gsize[:, 0], gsize[:, 1]
+    geoms' rotation in the bed frame); 0 for other types."""
+    gtype = np.ascontiguousarray(gtype, dtype=np.int64).reshape(-1)
+    gsize = np.ascontiguousarray(gsize, dtype=np.float64).reshape(-1, 3)
+    gmat = np.ascontiguousarray(gmat, dtype=np.float64).reshape(-1, 9)
     out = np.zeros((gtype.size, 3))
-    T = mujoco.mjtGeom
-    box = gtype == T.mjGEOM_BOX
-    out[box] = np.einsum("gdk,gk->gd", a[box], gsize[box])
-    cap = gtype == T.mjGEOM_CAPSULE
-    out[cap] = a[cap, :, 2] * h[cap, None] + r[cap, None]
-    cyl = gtype == T.mjGEOM_CYLINDER
-    out[cyl] = (a[cyl, :, 2] * h[cyl, None]
-                + r[cyl, None] * np.sqrt(np.clip(1 - a[cyl, :, 2] ** 2, 0, 1)))
-    sph = gtype == T.mjGEOM_SPHERE
-    out[sph] = r[sph, None]
+    _half_extents(gtype, gsize, gmat, out)
     return out
+
+
+@njit(cache=True)
+def _half_extents(gtype, gsize, gmat, out):
+    """The bounding half-widths, one geom at a time (the checks run every DEM step: a numpy
+    version with a mask per geom type cost 0.5 ms a step for the gripper's 41 geoms).
+    ``|gmat[g, 3 d + k]|`` is |bed axis d . geom axis k|."""
+    for g in range(gtype.size):
+        t, r, h = gtype[g], gsize[g, 0], gsize[g, 1]
+        for d in range(3):
+            a0, a1, a2 = abs(gmat[g, 3 * d]), abs(gmat[g, 3 * d + 1]), abs(gmat[g, 3 * d + 2])
+            if t == BOX:
+                out[g, d] = a0 * gsize[g, 0] + a1 * gsize[g, 1] + a2 * gsize[g, 2]
+            elif t == CAPSULE:
+                out[g, d] = a2 * h + r
+            elif t == CYLINDER:
+                out[g, d] = a2 * h + r * math.sqrt(min(max(1.0 - a2 * a2, 0.0), 1.0))
+            elif t == SPHERE:
+                out[g, d] = r
 
 
 def lowest_points(gtype: np.ndarray, gsize: np.ndarray, gpos: np.ndarray,
