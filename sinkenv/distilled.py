@@ -118,26 +118,24 @@ def ensemble_curves(rows: Iterable[dict], n_load: int = N_LOAD) -> list[Ensemble
             continue
         g = gravity_value(r["gravity"])
         key = (r["soil"], g, r["entry"], float(r["slope_deg"]))
-        c = cases.setdefault(key, {"beds": {}, "failed": 0, "ok": 0})
+        beds = cases.setdefault(key, {})
         if r["status"] == "slope_failure":
-            c["failed"] += 1
             continue
-        c["ok"] += 1
         curve = json.loads(r["curve"])
         f = np.asarray(curve["load_N"], float) / peak_load(g)
         z = np.asarray(curve["sinkage_mm"], float)
-        c["beds"].setdefault(int(r["seed"]), []).append((f, z))
+        beds.setdefault(int(r["seed"]), []).append((f, z))
     out = []
-    for (soil, g, entry, slope), c in sorted(cases.items()):
-        if not c["beds"]:
+    for (soil, g, entry, slope), beds in sorted(cases.items()):
+        if not beds:  # every row of the case a slope failure
             out.append(EnsembleCurve(soil, g, entry, slope, [], [], [], 0, failed=True))
             continue
-        curves = [fz for beds in c["beds"].values() for fz in beds]
+        curves = [fz for fps in beds.values() for fz in fps]
         lo = max(f[0] for f, _ in curves)
         hi = min(f[-1] for f, _ in curves)
         grid = np.linspace(lo, hi, n_load)
         bed_curves = np.array([np.mean([np.interp(grid, f, z) for f, z in fps], axis=0)
-                               for fps in c["beds"].values()])
+                               for fps in beds.values()])
         stats = [mean_ci(bed_curves[:, k]) for k in range(n_load)]
         out.append(EnsembleCurve(soil, g, entry, slope, grid.tolist(),
                                  [m for m, _ in stats], [ci for _, ci in stats],
@@ -158,6 +156,30 @@ class _Sheet:
     ci_mm: list[list[float]]     # [slope][f*]
     fail_from_deg: float | None  # slope failure from here on (None: never in the campaign)
     campaign_slopes: list[float]
+
+
+def _cell(grid: list[float], x: float) -> tuple[int, float]:
+    """(i, t): x lies at fraction t between grid[i] and grid[i + 1] (clipped to the grid)."""
+    n = len(grid)
+    if n == 1:
+        return 0, 0.0
+    i = bisect.bisect_right(grid, x) - 1
+    i = 0 if i < 0 else (n - 2 if i > n - 2 else i)
+    t = (x - grid[i]) / (grid[i + 1] - grid[i])
+    return i, (0.0 if t < 0.0 else (1.0 if t > 1.0 else t))
+
+
+def _bilinear(sheet: _Sheet, slope: float, f_star: float) -> tuple[float, float]:
+    """Bilinear (slope, F*) value of the sheet's mean and CI, mm."""
+    i, ts = _cell(sheet.slopes, slope)
+    j, tf = _cell(sheet.f_star, f_star)
+    i1 = i + 1 if len(sheet.slopes) > 1 else i
+    out = []
+    for table in (sheet.mean_mm, sheet.ci_mm):
+        a, b = table[i], table[i1]
+        out.append((1 - ts) * ((1 - tf) * a[j] + tf * a[j + 1])
+                   + ts * ((1 - tf) * b[j] + tf * b[j + 1]))
+    return out[0], out[1]
 
 
 @dataclass
@@ -206,31 +228,6 @@ class DistilledSinkage:
                       stacklevel=4)
         return bound
 
-    @staticmethod
-    def _cell(grid: list[float], x: float) -> tuple[int, float]:
-        """(i, t): x lies at fraction t between grid[i] and grid[i + 1] (clipped to the grid)."""
-        n = len(grid)
-        if n == 1:
-            return 0, 0.0
-        i = bisect.bisect_right(grid, x) - 1
-        i = 0 if i < 0 else (n - 2 if i > n - 2 else i)
-        t = (x - grid[i]) / (grid[i + 1] - grid[i])
-        return i, (0.0 if t < 0.0 else (1.0 if t > 1.0 else t))
-
-    def _sheet_value(self, sheet: _Sheet, slope: float, f_star: float) -> tuple[float, float]:
-        """Bilinear (slope, F*) value of the sheet's mean and CI, mm (``self`` unused)."""
-        i, ts = DistilledSinkage._cell(sheet.slopes, slope)
-        j, tf = DistilledSinkage._cell(sheet.f_star, f_star)
-        i1 = i + 1 if len(sheet.slopes) > 1 else i
-        m, c = sheet.mean_mm, sheet.ci_mm
-        a, b = m[i], m[i1]
-        mean = ((1 - ts) * ((1 - tf) * a[j] + tf * a[j + 1])
-                + ts * ((1 - tf) * b[j] + tf * b[j + 1]))
-        a, b = c[i], c[i1]
-        ci = ((1 - ts) * ((1 - tf) * a[j] + tf * a[j + 1])
-              + ts * ((1 - tf) * b[j] + tf * b[j + 1]))
-        return mean, ci
-
     def sinkage(self, load: float, slope_deg: float, gravity: float = EARTH_G,
                 speed: float = 0.0, soil: str = "toyoura") -> tuple[float, float, bool]:
         """(sinkage m, its 95 % half-width m, slope failed) of one footstep: ``load`` N on
@@ -260,7 +257,7 @@ class DistilledSinkage:
         else:
             pair = (gs[k - 1], gs[k])
             t = (math.log(g) - math.log(pair[0])) / (math.log(pair[1]) - math.log(pair[0]))
-        f_star = float(load) / (BENCH_PEAK_LOAD * g / EARTH_G)
+        f_star = float(load) / peak_load(g)
         slope = float(slope_deg)
         m = c = 0.0
         for w, gk in zip((1.0 - t, t), pair) if len(pair) == 2 else ((1.0, pair[0]),):
@@ -275,7 +272,7 @@ class DistilledSinkage:
                                   sheet.campaign_slopes[-1], "deg")
             f = self._bounded("load / planet's bench peak", f_star, sheet.f_star[0],
                               sheet.f_star[-1], "")
-            mk, ck = self._sheet_value(sheet, s, f)
+            mk, ck = _bilinear(sheet, s, f)
             m += w * mk
             c += w * (ck if ck == ck else 0.0)
         return m, math.hypot(c, self.relative_error * m), False
@@ -391,7 +388,7 @@ def _points(held: EnsembleCurve, sheet: _Sheet):
     """The held-out curve's points that a miss is measured at: past the first half millimetre
     (the curve's zero at the preload makes relative misses meaningless there), inside the
     sheet's loads."""
-    for f, z, ci in zip(held.f_star, held.mean_mm, held.ci_mm):
+    for f, z in zip(held.f_star, held.mean_mm):
         if z > 0.5 and sheet.f_star[0] <= f <= sheet.f_star[-1]:
             yield f, z
 
@@ -403,7 +400,7 @@ def _group_misses(own: list[EnsembleCurve], model_class: str):
     out, per = [], []
     for held in standing[1:-1]:
         sheet = _sheet([c for c in own if c is not held], model_class)
-        rel = [(DistilledSinkage._sheet_value(None, sheet, held.slope_deg, f)[0] - z) / z
+        rel = [(_bilinear(sheet, held.slope_deg, f)[0] - z) / z
                for f, z in _points(held, sheet)]
         out += rel
         per.append((held, sheet, rel))
@@ -420,7 +417,7 @@ def leave_one_slope_out(curves: list[EnsembleCurve], model_class: str = "table")
     by_group = {k: _group_misses(v, model_class) for k, v in groups.items()}
     report, misses = [], []
     covered = total = 0
-    for k, (all_rel, per) in by_group.items():
+    for k, (_, per) in by_group.items():
         others = [m for k2, (rel2, _) in by_group.items() if k2 != k for m in rel2]
         for held, sheet, rel in per:
             if not rel:
@@ -429,10 +426,10 @@ def leave_one_slope_out(curves: list[EnsembleCurve], model_class: str = "table")
             inner = _group_misses([c for c in groups[k] if c is not held], model_class)[0]
             e = _quantile95(others + inner)
             for f, z in _points(held, sheet):
-                m, c = DistilledSinkage._sheet_value(None, sheet, held.slope_deg, f)
+                m, c = _bilinear(sheet, held.slope_deg, f)
                 covered += abs(m - z) <= math.hypot(c, e * m)
                 total += 1
-            at_peak = DistilledSinkage._sheet_value(None, sheet, held.slope_deg, 1.0)[0]
+            at_peak = _bilinear(sheet, held.slope_deg, 1.0)[0]
             z_peak = float(np.interp(1.0, held.f_star, held.mean_mm))
             report.append({"soil": held.soil, "entry": held.entry, "gravity": held.gravity,
                            "slope_deg": held.slope_deg,

@@ -116,9 +116,7 @@ def code_version(scope: str = "all") -> str:
     ``scope="dem"``, only what can change a DEM bench result (everything but
     :data:`NOT_DEM_RESULTS`). Results tables record it; a table never mixes rows of two
     versions (:mod:`sinkenv.sweep`)."""
-    if scope not in CODE_SCOPES:
-        raise ValueError(f"scope must be one of {CODE_SCOPES}, got {scope!r}")
-    return _code_version(scope)
+    return _code_version(scope)  # hashed_files refuses an unknown scope
 
 
 def hashed_files(scope: str = "all") -> list[Path]:

@@ -32,7 +32,7 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from sinkenv.campaign_table import check_one_version, read_results, write_results
+from sinkenv.campaign_table import COLUMNS, check_one_version, read_results, write_results
 from sinkenv.io import code_version
 
 
@@ -95,11 +95,14 @@ def _num(value) -> str:
     return repr(float(value)) if isinstance(value, (int, float)) else ""
 
 
-def _case_columns(case: SweepCase) -> dict:
-    """The case's own columns of a row (``footprint_mm`` empty for the default footprints)."""
+def _row(case: SweepCase, **fields) -> dict:
+    """A results row of ``case``: its own columns (``footprint_mm`` empty for the default
+    footprints), every other column of the table empty, the code version of its scope, then
+    ``fields``."""
     cols = {k: v for k, v in asdict(case).items() if k != "peak_factor"}
     cols["footprint_mm"] = "" if case.footprint_mm is None else repr(case.footprint_mm)
-    return {**cols, "key": case.key}
+    return {**dict.fromkeys(COLUMNS, ""), **cols, "key": case.key,
+            "code_version": code_version(case.scope), **fields}
 
 
 def run_case(case: SweepCase) -> dict:
@@ -115,20 +118,16 @@ def run_case(case: SweepCase) -> dict:
         numba.set_num_threads(1)
     except Exception:  # noqa: BLE001  (numba missing or already fixed: not the case's fault)
         pass
-    row = {**_case_columns(case), "status": "ok", "sinkage_mm": "", "wall_s": "",
-           "max_geom_depth_ratio": "", "packing_bulk": "", "runout_diameters": "", "curve": "",
-           "message": "", "worker": f"{socket.gethostname()}:{os.getpid()}",
-           "code_version": code_version(case.scope)}
+    row = _row(case, status="ok", worker=f"{socket.gethostname()}:{os.getpid()}")
     t0 = time.perf_counter()
     try:
-        from sinkenv.constants import gravity_value
         from sinkenv.bench.load_law import bench_peak_load
 
         dem = replace(DEMSettings(), radius=1e-3 * case.radius_mm, seeds=(case.seed,))
         if case.footprint_mm is not None:
             dem = replace(dem, footprints=(1e-3 * case.footprint_mm,))
         peak = (None if case.peak_factor == 1.0
-                else case.peak_factor * bench_peak_load(gravity_value(case.gravity)))
+                else case.peak_factor * bench_peak_load(case.gravity))
         bc = BenchCase(slope_deg=case.slope_deg, entry=case.entry, gravity=case.gravity,
                        backend=case.backend, soil=case.soil, dem=dem, peak_load=peak)
         row["peak_load_N"] = repr(float(bc.peak_N))
@@ -188,12 +187,9 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
                     try:
                         row = ray.get(ref)
                     except Exception as exc:  # noqa: BLE001  (a worker died: record it)
-                        row = {**_case_columns(case), "status": "error", "sinkage_mm": "",
-                               "wall_s": "", "max_geom_depth_ratio": "", "packing_bulk": "",
-                               "runout_diameters": "", "curve": "", "peak_load_N": "",
-                               "message": f"worker: {type(exc).__name__}: {exc}", "worker": "",
-                               "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S"),
-                               "code_version": code_version(case.scope)}
+                        row = _row(case, status="error",
+                                   message=f"worker: {type(exc).__name__}: {exc}",
+                                   finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"))
                     rows.append(row)
                     write_results(path, rows)
                     finished += 1

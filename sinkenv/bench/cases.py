@@ -86,7 +86,6 @@ def calibrated_fill_rolling_friction(soil: str, radius: float) -> float | None:
     return None if v is None else float(v)
 
 
-
 @dataclass(frozen=True)
 class DEMSettings:
     """Resolution of the DEM backend (SI units). The domain defaults to the bench's sandbox;

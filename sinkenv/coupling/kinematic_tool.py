@@ -57,16 +57,23 @@ class KinematicTool:
         return _array("path origin", origin, (3,)).reshape(1, 3), \
             _array("path velocity", vel, (3,)).reshape(1, 3)
 
+    def _advance(self) -> tuple[float, np.ndarray, np.ndarray]:
+        """One step of the tool and the bed; (time, origin (1, 3), wrench (1, 6)) as they were
+        before it (the wrench is the contacts' own buffer: copy it to keep it)."""
+        t = self.time
+        origin, vel = self.pose()
+        f, tq, wrench = self.contacts.compute(origin + self.offsets, self._gmat, origin, vel,
+                                              self._omega)
+        self.engine.step(1, external_force=f, external_torque=tq)
+        self.steps += 1
+        return t, origin, wrench
+
     def step(self, n: int = 1) -> np.ndarray:
         """Advance the tool and the bed ``n`` steps; the grains' wrench on the tool at the
         last one (6,: force N, torque N m about the origin)."""
         wrench = np.zeros((1, 6))
         for _ in range(int(n)):
-            origin, vel = self.pose()
-            gpos = origin + self.offsets
-            f, tq, wrench = self.contacts.compute(gpos, self._gmat, origin, vel, self._omega)
-            self.engine.step(1, external_force=f, external_torque=tq)
-            self.steps += 1
+            _, _, wrench = self._advance()
         return wrench[0].copy()
 
     def run(self, duration: float, record_dt: float = 1e-3, progress=None):
@@ -77,15 +84,11 @@ class KinematicTool:
         every = max(1, int(round(record_dt / self.engine.dt)))
         ts, origins, wrenches = [], [], []
         for k in range(total):
-            origin, vel = self.pose()
-            gpos = origin + self.offsets
-            f, tq, wrench = self.contacts.compute(gpos, self._gmat, origin, vel, self._omega)
+            t, origin, wrench = self._advance()
             if k % every == 0:
-                ts.append(self.time)
+                ts.append(t)
                 origins.append(origin[0].copy())
                 wrenches.append(wrench[0].copy())
-            self.engine.step(1, external_force=f, external_torque=tq)
-            self.steps += 1
             if progress is not None:
                 progress(k + 1, total)
         return np.array(ts), np.array(origins).reshape(-1, 3), np.array(wrenches).reshape(-1, 6)

@@ -176,24 +176,17 @@ class DEMEngine:
         if friction_caps not in FRICTION_CAPS:
             raise ValueError(f"friction_caps={friction_caps!r}; allowed values: {FRICTION_CAPS}")
         self.friction_caps = friction_caps
-        grains = contact_constants(material, restitution_model=restitution_model,
-                                   rolling_damping=rolling_damping)
-        self.beta = grains.beta
         p = np.zeros(N_PARAMS)
-        p[P_BETA] = grains.beta
         p[P_ETAR] = float(rolling_damping)
         p[P_DT] = self.dt
         p[P_CAPTOTAL] = 1.0 if friction_caps == "total" else 0.0
-        set_contact_block(p, CONTACT_BLOCK, grains)
         self.walls = _check_walls(walls, self.box)
         self.wall_material = wall_material
         if self.walls:
             p[P_LX], p[P_LY] = self.box
             p[P_WALLS] = float(sum(1 << WALL_NAMES.index(w) for w in self.walls))
-        set_contact_block(p, WALL_BLOCK, grains if wall_material is None else contact_constants(
-            material, wall_material, restitution_model=restitution_model,
-            rolling_damping=rolling_damping))
         self._params = p
+        self._set_contact_constants(material)
         self.gravity = gravity
         self.check_every = int(check_every)
         self.resort_every = int(resort_every)
@@ -287,17 +280,20 @@ class DEMEngine:
                 raise ValueError(f"material.{name} must stay {old!r} (the masses and the time "
                                  f"step depend on it), got {new!r}: build a new engine instead")
         self.material = material
+        self._set_contact_constants(material)
+
+    def _set_contact_constants(self, material: Material) -> None:
+        """Write the grain-grain and grain-wall contact constants of ``material`` (the walls'
+        own ``wall_material`` if set) into the kernels' parameters."""
         grains = contact_constants(material, restitution_model=self.restitution_model,
                                    rolling_damping=self.rolling_damping)
         self.beta = grains.beta
         self._params[P_BETA] = grains.beta
         set_contact_block(self._params, CONTACT_BLOCK, grains)
-        if self.wall_material is None:
-            set_contact_block(self._params, WALL_BLOCK, grains)
-        else:
-            set_contact_block(self._params, WALL_BLOCK, contact_constants(
-                material, self.wall_material, restitution_model=self.restitution_model,
-                rolling_damping=self.rolling_damping))
+        set_contact_block(self._params, WALL_BLOCK, grains if self.wall_material is None else
+                          contact_constants(material, self.wall_material,
+                                            restitution_model=self.restitution_model,
+                                            rolling_damping=self.rolling_damping))
 
     def remove(self, doomed) -> int:
         """Delete particles and keep everything else: the engine, its time and step count,
