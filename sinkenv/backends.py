@@ -106,6 +106,25 @@ class BenchFootstep:
         return Footstep(result.sinkage_m, False, time.perf_counter() - t0, self.name)
 
 
+def check_backend_restraint(backend: str, mount: str = "turret", wrist: str = "rigid",
+                            pivot_height: float | None = None,
+                            wrist_stiffness: float | None = None,
+                            **names) -> tuple[float | None, float | None]:
+    """:func:`sinkenv.restraint.check_restraint` for a footstep backend: it also refuses a
+    restraint other than the bench as built (the turret, the palm welded) for the ``distilled``
+    model, which answers for the campaign's gripper only (as ``bekker`` answers for a plate
+    under the turret). ``names`` are ``check_restraint``'s message names
+    (``pivot_name``, ``pivot_unit``, ``pivot_scale``)."""
+    from sinkenv.restraint import DEFAULT_WRIST, check_restraint
+
+    checked = check_restraint(backend, mount, wrist, pivot_height, wrist_stiffness, **names)
+    if backend == "distilled" and (mount != "turret" or wrist != DEFAULT_WRIST):
+        raise ValueError(f"mount {mount!r} and wrist {wrist!r} need a simulated gripper (backend "
+                         "dem, rft or rigid): the distilled backend answers for the bench as "
+                         "built (it takes mount 'turret' and wrist 'rigid' only)")
+    return checked
+
+
 def footstep_model(backend: str = "bekker", soil: str = "toyoura", mount: str = "turret",
                    pivot_height: float | None = None, wrist_stiffness: float | None = None,
                    wrist: str = "rigid"):
@@ -115,15 +134,14 @@ def footstep_model(backend: str = "bekker", soil: str = "toyoura", mount: str = 
     simulated gripper as :class:`sinkenv.bench.BenchCase` does (:mod:`sinkenv.restraint`; the
     default is the bench as built: the turret, the palm welded to it); the closed-form
     ``bekker`` plate takes the defaults only."""
-    from sinkenv.restraint import check_restraint
     from sinkenv.soils import SOILS
 
     if not isinstance(backend, str) or backend not in FOOTSTEP_BACKENDS:
         raise ValueError(f"backend must be one of {FOOTSTEP_BACKENDS}, got {backend!r}")
     if not isinstance(soil, str) or soil not in SOILS:
         raise ValueError(f"soil must be one of {SOILS}, got {soil!r}")
-    pivot_height, wrist_stiffness = check_restraint(backend, mount, wrist, pivot_height,
-                                                    wrist_stiffness)
+    pivot_height, wrist_stiffness = check_backend_restraint(backend, mount, wrist, pivot_height,
+                                                            wrist_stiffness)
     return _footstep_model(backend, soil, mount, pivot_height, wrist_stiffness, wrist)
 
 

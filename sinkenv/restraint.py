@@ -54,10 +54,10 @@ def check_restraint(backend: str, mount: str = "turret", wrist: str = DEFAULT_WR
         raise ValueError(f"{' and '.join(given)}: set{'s' if len(given) == 1 else ''} the "
                          "study's universal joint and needs wrist='universal' (the default "
                          "wrist 'rigid' welds the palm to the turret)")
-    if backend in ("bekker", "distilled") and (mount != "turret" or wrist != DEFAULT_WRIST):
+    if backend == "bekker" and (mount != "turret" or wrist != DEFAULT_WRIST):
         raise ValueError(f"mount {mount!r} and wrist {wrist!r} need a simulated gripper (backend "
-                         f"dem, rft or rigid): the {backend} backend answers for the bench as "
-                         "built (it takes mount 'turret' and wrist 'rigid' only)")
+                         "dem, rft or rigid): the bekker backend is a closed-form level plate "
+                         "under a turret (it takes mount 'turret' and wrist 'rigid' only)")
     return pivot_height, wrist_stiffness
 
 

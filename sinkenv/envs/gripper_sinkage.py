@@ -16,10 +16,9 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
-from sinkenv.backends import FOOTSTEP_BACKENDS, footstep_model
+from sinkenv.backends import FOOTSTEP_BACKENDS, check_backend_restraint, footstep_model
 from sinkenv.constants import (BENCH_PEAK_LOAD, GRAVITY, LEGS_IN_STANCE, PRELOAD, ROBOT_MASS,
                                gravity_value)
-from sinkenv.restraint import check_restraint
 from sinkenv.validation import check_finite, check_range
 
 #: soils the environment knows (the same as :data:`sinkenv.soils.SOILS`, which imports numba)
@@ -267,9 +266,10 @@ class GripperSinkageEnv(gym.Env, EzPickle):
             g = check_range("gravity", gravity_value(gravity), *GRAVITY_LIMIT, "m/s^2")
             self._gravity_choices = (g,)
         self.backend = backend
-        pivot, stiffness = check_restraint(backend, mount, wrist, pivot_height_mm or None,
-                                           wrist_stiffness or None, pivot_name="pivot_height_mm",
-                                           pivot_unit="mm", pivot_scale=1e-3)
+        pivot, stiffness = check_backend_restraint(backend, mount, wrist, pivot_height_mm or None,
+                                                   wrist_stiffness or None,
+                                                   pivot_name="pivot_height_mm", pivot_unit="mm",
+                                                   pivot_scale=1e-3)
         self.mount, self.wrist = mount, wrist
         self.pivot_height_mm = 0.0 if pivot is None else 1e3 * pivot
         self._pivot_height = pivot  # None: the design's palm centre
