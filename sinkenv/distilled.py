@@ -18,6 +18,11 @@ is the measured one, recorded with the fitted model):
   violators), on a common grid of ``F*``; across slopes a monotone-preserving cubic (PCHIP, C1)
   at each load; evaluated by bilinear interpolation on a 0.5-degree x ``F*`` grid tabulated at
   fit time (monotone in load by construction, smooth in slope to the grid).
+- ``"smooth"``: as ``"table"``, but across slopes a cubic smoothing spline (Reinsch's
+  criterion: the spline passes the campaign slopes within their standard errors, chi-square
+  equal to the number of slopes) instead of an interpolant. The campaign's ensemble means carry
+  their beds' scatter (a few percent); an interpolant reproduces it, the smoother averages it
+  over neighbouring slopes.
 - ``"power"``: each slope's curve fitted by ``z = a F*^n`` (least squares on the logs), and
   ``log a``, ``n`` interpolated across slopes by PCHIP: two numbers a slope, smoother, biased
   where a curve is not a power law.
@@ -50,13 +55,19 @@ from sinkenv.constants import BENCH_PEAK_LOAD, GRAVITY
 EARTH_G = GRAVITY["earth"]
 
 #: the model classes :func:`fit` knows
-MODEL_CLASSES = ("table", "power")
+MODEL_CLASSES = ("table", "smooth", "power")
 #: how far past a bound of the campaign the model warns instead of refusing (fraction)
 WARN_MARGIN = 0.10
 #: the slope grid the table model is tabulated on, deg
 SLOPE_STEP = 0.5
 #: points of the common F* grid every curve is put on
 N_LOAD = 40
+#: the loads (F*) the cross-validation scores: the env's, its robot's share x (1 +- 0.5), the
+#: widest payload jitter it takes (below, the sinkage is a few millimetres, the footprints'
+#: own scatter, and a relative miss there says nothing about a footstep)
+CV_F_STAR = (0.5, 1.5)
+#: the cross-validation targets (issue 20): mean and max relative miss, percent
+CV_TARGETS = {"mean_abs_percent": 5.0, "max_abs_percent": 10.0}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -315,6 +326,32 @@ def _across_slopes(slopes: np.ndarray, values: np.ndarray, grid: np.ndarray) -> 
     return PchipInterpolator(slopes, values, axis=0)(grid)
 
 
+def _smoothed_across_slopes(slopes: np.ndarray, values: np.ndarray, se: np.ndarray,
+                            grid: np.ndarray) -> np.ndarray:
+    """Each column of ``values`` carried onto the slope ``grid`` by a cubic smoothing spline
+    with Reinsch's criterion (``scipy.interpolate.UnivariateSpline``, weights 1/SE,
+    ``s`` = the number of slopes). ``se`` is each value's standard error; a column's relative
+    SEs are pooled (three beds give each slope's SE to no better than a factor of two, so one
+    slope's lucky agreement must not pin the curve), weights ``1 / (pooled * value)``. Fewer
+    than four slopes: PCHIP."""
+    from scipy.interpolate import UnivariateSpline
+
+    if len(slopes) < 4:
+        return _across_slopes(slopes, values, grid)
+    out = np.empty((len(grid), values.shape[1]))
+    for k in range(values.shape[1]):
+        y = values[:, k]
+        pos = y > 1e-9
+        rel = se[pos, k] / y[pos]
+        rel = rel[np.isfinite(rel) & (rel > 0)]
+        if not rel.size or not pos.all():  # at the preload (zero), or no scatter measured
+            out[:, k] = _across_slopes(slopes, y[:, None], grid)[:, 0]
+            continue
+        w = 1.0 / (math.sqrt(float(np.mean(rel**2))) * y)
+        out[:, k] = UnivariateSpline(slopes, y, w=w, k=3, s=len(slopes))(grid)
+    return out
+
+
 def _power_curves(f: np.ndarray, means: np.ndarray, slopes: np.ndarray,
                   grid: np.ndarray) -> np.ndarray:
     """The ``power`` class: z = a F*^n fitted per slope (logs, z > 0 only), log a and n
@@ -332,6 +369,8 @@ def _power_curves(f: np.ndarray, means: np.ndarray, slopes: np.ndarray,
 
 def _sheet(curves: list[EnsembleCurve], model_class: str) -> _Sheet:
     """One (soil, entry, gravity) sheet from its campaign slopes."""
+    from sinkenv.stats import t_factor
+
     standing = sorted((c for c in curves if not c.failed), key=lambda c: c.slope_deg)
     failed = sorted(c.slope_deg for c in curves if c.failed)
     if not standing:
@@ -344,11 +383,14 @@ def _sheet(curves: list[EnsembleCurve], model_class: str) -> _Sheet:
     means = np.array([pool_adjacent_violators(np.interp(f, c.f_star, c.mean_mm))
                       for c in standing])
     cis = np.array([np.interp(f, c.f_star, np.nan_to_num(c.ci_mm, nan=0.0)) for c in standing])
+    ses = cis / np.array([[t_factor(c.n_beds) if c.n_beds > 1 else np.inf] for c in standing])
     s_grid = np.arange(slopes[0], slopes[-1] + 1e-9, SLOPE_STEP)
     if s_grid[-1] < slopes[-1]:
         s_grid = np.append(s_grid, slopes[-1])
     if model_class == "table":
         table = _across_slopes(slopes, means, s_grid)
+    elif model_class == "smooth":
+        table = _smoothed_across_slopes(slopes, means, ses, s_grid)
     elif model_class == "power":
         table = _power_curves(f, means, slopes, s_grid)
     else:
@@ -390,37 +432,42 @@ def _quantile95(misses: list[float]) -> float:
     return float(np.quantile(np.abs(misses), 0.95)) if misses else 0.0
 
 
-def _points(held: EnsembleCurve, sheet: _Sheet):
-    """The held-out curve's points that a miss is measured at: past the first half millimetre
-    (the curve's zero at the preload makes relative misses meaningless there), inside the
-    sheet's loads."""
+def _points(held: EnsembleCurve, sheet: _Sheet, f_range: tuple[float, float] = CV_F_STAR):
+    """The held-out curve's points that a miss is measured at: the loads ``f_range`` (F*;
+    :data:`CV_F_STAR`, the env's) inside the sheet's, past the first half millimetre (the
+    curve's zero at the preload makes relative misses meaningless there)."""
+    lo, hi = max(f_range[0], sheet.f_star[0]), min(f_range[1], sheet.f_star[-1])
     for f, z in zip(held.f_star, held.mean_mm):
-        if z > 0.5 and sheet.f_star[0] <= f <= sheet.f_star[-1]:
+        if z > 0.5 and lo - 1e-12 <= f <= hi + 1e-12:
             yield f, z
 
 
-def _group_misses(own: list[EnsembleCurve], model_class: str):
+def _group_misses(own: list[EnsembleCurve], model_class: str,
+                  f_range: tuple[float, float] = CV_F_STAR):
     """Leave each interior standing slope of one (soil, entry, gravity) out: the relative
-    misses (model - DEM) / DEM at its loads, all together and per held-out curve."""
+    misses (model - DEM) / DEM at its loads in ``f_range``, all together and per held-out
+    curve."""
     standing = sorted((c for c in own if not c.failed), key=lambda c: c.slope_deg)
     out, per = [], []
     for held in standing[1:-1]:
         sheet = _sheet([c for c in own if c is not held], model_class)
         rel = [(_bilinear(sheet, held.slope_deg, f)[0] - z) / z
-               for f, z in _points(held, sheet)]
+               for f, z in _points(held, sheet, f_range)]
         out += rel
         per.append((held, sheet, rel))
     return out, per
 
 
-def leave_one_slope_out(curves: list[EnsembleCurve], model_class: str = "table") -> dict:
+def leave_one_slope_out(curves: list[EnsembleCurve], model_class: str = "table",
+                        f_range: tuple[float, float] = CV_F_STAR) -> dict:
     """Leave-one-slope-out cross-validation: each interior campaign slope is left out and the
     model fitted to the rest predicts its curve. Reports the relative misses against the DEM's
-    ensemble means (mean and max over loads and slopes; per held-out slope at its loads and at
-    the bench peak), and how often the stated uncertainty covers the held-out mean: the model
-    fitted without the slope, its ``e`` measured on what that model was given."""
+    ensemble means at the loads ``f_range`` (F*; :data:`CV_F_STAR`, the env's): mean and max
+    over loads and slopes, per held-out slope at its loads and at the bench peak; and how
+    often the stated uncertainty covers the held-out mean (the model fitted without the
+    slope, its ``e`` measured on what that model was given)."""
     groups = _groups(curves)
-    by_group = {k: _group_misses(v, model_class) for k, v in groups.items()}
+    by_group = {k: _group_misses(v, model_class, f_range) for k, v in groups.items()}
     report, misses = [], []
     covered = total = 0
     for k, (_, per) in by_group.items():
@@ -429,9 +476,10 @@ def leave_one_slope_out(curves: list[EnsembleCurve], model_class: str = "table")
             if not rel:
                 continue
             misses += rel
-            inner = _group_misses([c for c in groups[k] if c is not held], model_class)[0]
+            inner = _group_misses([c for c in groups[k] if c is not held], model_class,
+                                  f_range)[0]
             e = _quantile95(others + inner)
-            for f, z in _points(held, sheet):
+            for f, z in _points(held, sheet, f_range):
                 m, c = _bilinear(sheet, held.slope_deg, f)
                 covered += abs(m - z) <= math.hypot(c, e * m)
                 total += 1
@@ -442,7 +490,7 @@ def leave_one_slope_out(curves: list[EnsembleCurve], model_class: str = "table")
                            "mean_abs_percent": 100 * float(np.mean(np.abs(rel))),
                            "max_abs_percent": 100 * float(np.max(np.abs(rel))),
                            "peak_percent": 100 * (at_peak - z_peak) / z_peak})
-    return {"model_class": model_class, "held_out": report,
+    return {"model_class": model_class, "f_star_range": list(f_range), "held_out": report,
             "mean_abs_percent": 100 * float(np.mean(np.abs(misses))) if misses else None,
             "max_abs_percent": 100 * float(np.max(np.abs(misses))) if misses else None,
             "coverage": covered / total if total else None, "n_points": total}
@@ -477,14 +525,23 @@ def _load_cached(path: str, _mtime: int) -> DistilledSinkage:
     return DistilledSinkage.load(path)
 
 
+def target_score(cv: dict) -> float:
+    """How far a cross-validation is from the targets: the larger of its mean miss over
+    :data:`CV_TARGETS`' mean and its max miss over theirs (at most 1: both met)."""
+    return max(cv["mean_abs_percent"] / CV_TARGETS["mean_abs_percent"],
+               cv["max_abs_percent"] / CV_TARGETS["max_abs_percent"])
+
+
 def distill(sweeps: Sequence[str | Path], model_class: str = "auto",
             out: str | Path | None = None) -> dict:
     """Fit the distilled model to campaign tables (``sinkenv sweep`` CSVs) and save it.
 
-    Both classes are cross-validated (:func:`leave_one_slope_out`); ``"auto"`` keeps the one
-    with the smaller mean miss. The tables must share one code version (rows of two codes are
+    Every class is cross-validated (:func:`leave_one_slope_out`); ``"auto"`` keeps the one
+    nearest the targets (:func:`target_score`: the worse of its mean and max miss, each over
+    its target). The tables must share one code version (rows of two codes are
     two different chaotic histories, and maybe two physics). The saved provenance names the
-    tables, their code version, the commit, the date and both cross-validations. Returns
+    tables, their code version, the commit, the date and every class's cross-validation (at
+    the env's loads, and at every load past half a millimetre). Returns
     ``{"model_class", "path", "cross_validation": {class: report}}``."""
     import time
 
@@ -505,17 +562,22 @@ def distill(sweeps: Sequence[str | Path], model_class: str = "auto",
                          f"({', '.join(sorted(versions))}): distil one campaign at a time")
     curves = ensemble_curves(rows)
     cv = {mc: leave_one_slope_out(curves, mc) for mc in MODEL_CLASSES}
+    cv_all = {mc: leave_one_slope_out(curves, mc, (0.0, math.inf)) for mc in MODEL_CLASSES}
     if model_class == "auto":
         scored = [mc for mc in MODEL_CLASSES if cv[mc]["mean_abs_percent"] is not None]
         if not scored:
             raise ValueError("the campaign has no interior slope to cross-validate on: it needs "
                              "at least three standing slopes of one soil, entry and gravity")
-        model_class = min(scored, key=lambda mc: cv[mc]["mean_abs_percent"])
+        model_class = min(scored, key=lambda mc: target_score(cv[mc]))
     provenance = {"sweeps": [str(p) for p in sweeps], "code_version": versions.pop(),
                   "rows": len(rows), "commit": git_commit(), "date": time.strftime("%Y-%m-%d"),
-                  "chosen_by": "the smaller leave-one-slope-out mean miss",
+                  "chosen_by": "target_score: the worse of the leave-one-slope-out mean and "
+                               f"max miss over its target {CV_TARGETS}",
                   "cross_validation": {mc: {k: v for k, v in r.items() if k != "held_out"}
-                                       for mc, r in cv.items()}}
+                                       for mc, r in cv.items()},
+                  "cross_validation_all_loads": {
+                      mc: {k: v for k, v in r.items() if k != "held_out"}
+                      for mc, r in cv_all.items()}}
     model = fit(curves, model_class, provenance)
     path = model.save(Path(out) if out is not None else distilled_path())
     _load_cached.cache_clear()

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from sinkenv.distilled import (DistilledSinkage, EnsembleCurve, ensemble_curves, fit,
-                               leave_one_slope_out, peak_load, pool_adjacent_violators)
+                               leave_one_slope_out, peak_load, pool_adjacent_violators,
+                               target_score, MODEL_CLASSES)
 
 F0 = 5.0 / 66.0  # the preload as a fraction of the peak: zero sinkage there
 
@@ -24,7 +25,8 @@ def truth_mm(f_star, slope, g=9.81, entry="slow"):
 
 
 def campaign(noise=0.02, seed=0, failed_from=None, soils=(("toyoura", (9.81,)),
-                                                         ("regolith", (1.62, 3.71, 9.81)))):
+                                                         ("regolith", (1.62, 3.71, 9.81))),
+             ci_rel=0.05):
     rng = np.random.default_rng(seed)
     f = np.linspace(F0, 1.5, 30)
     out = []
@@ -38,7 +40,7 @@ def campaign(noise=0.02, seed=0, failed_from=None, soils=(("toyoura", (9.81,)),
                         continue
                     z = truth_mm(f, slope, g, entry) * (1 + noise * rng.standard_normal())
                     out.append(EnsembleCurve(soil, g, entry, float(slope), f.tolist(),
-                                             z.tolist(), (0.05 * z + 0.1).tolist(), 3))
+                                             z.tolist(), (ci_rel * z + 0.1).tolist(), 3))
     return out
 
 
@@ -104,6 +106,35 @@ def test_the_classes_are_compared_by_the_same_cross_validation():
     table, power = (leave_one_slope_out(data, c) for c in ("table", "power"))
     assert table["mean_abs_percent"] < power["mean_abs_percent"]
     assert power["n_points"] == table["n_points"] > 0
+
+
+def test_the_smoother_lies_nearer_the_truth_than_the_noisy_means_it_was_fitted_to():
+    # each slope's ensemble mean off the smooth truth by 6 % (three beds' scatter), its CI
+    # saying so (t(2) x 6 %): the interpolant passes every noisy mean, the smoother nearer the
+    # trend (over six campaigns: one campaign's noise can favour either)
+    truth = truth_mm(1.0, np.arange(0, 35.1, 5.0))
+    miss = {"table": [], "smooth": []}
+    for seed in range(6):
+        data = campaign(noise=0.06, seed=seed, soils=(("toyoura", (9.81,)),),
+                        ci_rel=4.3 * 0.06)
+        for mc in miss:
+            model = fit(data, mc)
+            got = [1e3 * model.sinkage(66.0, s, soil="toyoura")[0] for s in range(0, 36, 5)]
+            miss[mc].append(np.abs(np.array(got) / truth - 1).mean())
+    assert np.mean(miss["smooth"]) < 0.8 * np.mean(miss["table"])
+
+
+def test_the_cross_validation_scores_the_envs_loads_only():
+    cv = leave_one_slope_out(campaign(soils=(("toyoura", (9.81,)),)), "table")
+    assert cv["f_star_range"] == [0.5, 1.5]
+    wide = leave_one_slope_out(campaign(soils=(("toyoura", (9.81,)),)), "table", (0.0, 9.0))
+    assert wide["n_points"] > cv["n_points"] > 0
+
+
+def test_auto_keeps_the_class_nearest_both_targets():
+    # a low mean miss does not excuse a max miss past its target
+    assert target_score({"mean_abs_percent": 2.0, "max_abs_percent": 20.0}) == 2.0
+    assert target_score({"mean_abs_percent": 4.0, "max_abs_percent": 9.0}) == 0.9
 
 
 def test_slope_failure_comes_from_the_campaign():
@@ -193,7 +224,7 @@ def test_distill_fits_a_campaign_table_and_the_backend_answers_from_it(tmp_path,
     assert "leave-one-slope-out miss" in printed and "kept" in printed
     doc = json.loads(out.read_text())
     assert doc["provenance"]["code_version"] == "v1" and doc["provenance"]["rows"] == 48
-    assert set(doc["provenance"]["cross_validation"]) == {"table", "power"}
+    assert set(doc["provenance"]["cross_validation"]) == set(MODEL_CLASSES)
     step = DistilledFootstep("toyoura", path=out).footstep(66.0, 12.0, 9.81, speed=0.0)
     assert not step.failed and step.uncertainty_m > 0.0
     assert 1e3 * step.sinkage_m == pytest.approx(truth_mm(1.0, 12.0), rel=0.06)
