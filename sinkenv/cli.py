@@ -70,6 +70,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     from sinkenv.errors import SlopeFailure
     from sinkenv.io import write_json_atomic
 
+    if args.backend == "distilled":
+        return _bench_distilled(args)
     dem = _dem_settings(args)
     cases = [BenchCase(slope_deg=s, entry=args.entry, gravity=args.gravity, backend=args.backend,
                        soil=args.soil, peak_load=args.peak_load, preload=args.preload,
@@ -100,6 +102,55 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         plot_load_sinkage(dicts, args.plot, title=f"{args.entry} entry, {args.backend} ground, {args.soil}")
         print(f"wrote {args.plot}")
     return 0
+
+
+def _bench_distilled(args: argparse.Namespace) -> int:
+    """``sinkenv bench --backend distilled``: the bench protocol answered by the distilled
+    model (no simulation; the DEM options do not apply and are refused)."""
+    from sinkenv.backends import check_backend_restraint
+    from sinkenv.bench import format_table
+    from sinkenv.distilled import bench_result
+    from sinkenv.errors import SlopeFailure
+    from sinkenv.io import write_json_atomic
+
+    dem_only = [f"--{k.replace('_', '-')}" for k in DEM_ONLY_OPTIONS
+                if getattr(args, k, None) is not None]
+    if dem_only:
+        raise ValueError(f"{', '.join(dem_only)} set the simulation; the distilled backend "
+                         "answers from its campaign (drop them)")
+    if args.preload is not None or args.rate is not None:
+        raise ValueError("--preload and --rate are the campaign's own for the distilled backend "
+                         "(the planet's 5 N x g / 9.81 and the bench rate)")
+    check_backend_restraint("distilled", args.mount, args.wrist,
+                            None if args.pivot_height_mm is None else 1e-3 * args.pivot_height_mm,
+                            args.wrist_stiffness)
+    results, failed = [], []
+    for s in args.slopes:
+        try:
+            results.append(bench_result(s, args.entry, args.gravity, args.soil, args.peak_load))
+        except SlopeFailure as exc:
+            failed.append({"slope_deg": s, "entry": args.entry, "soil": args.soil,
+                           "gravity": args.gravity, "slope_failed": True, "error": str(exc)})
+            print(f"slope {s:g} deg: {exc}", file=sys.stderr)
+    print(format_table(results))
+    dicts = [r.as_dict() for r in results]
+    if args.json:
+        from sinkenv.io import provenance
+
+        write_json_atomic(args.json, {"cases": dicts, "failed": failed,
+                                      "provenance": provenance()})
+        print(f"wrote {args.json}")
+    if args.plot:
+        from sinkenv.plots import plot_load_sinkage
+        plot_load_sinkage(dicts, args.plot, title=f"{args.entry} entry, distilled, {args.soil}")
+        print(f"wrote {args.plot}")
+    return 0
+
+
+#: ``sinkenv bench`` options that set the simulation (None unless given)
+DEM_ONLY_OPTIONS = ("radius_mm", "young_scale", "gravity_scaling", "time_compression", "seeds",
+                    "seed", "footprints_mm", "fill_friction", "fill_rolling_friction",
+                    "timestep")
 
 
 def _cmd_chart(args: argparse.Namespace) -> int:
@@ -140,16 +191,21 @@ def _cmd_fit_models(args: argparse.Namespace) -> int:
 
 
 def _cmd_distill(args: argparse.Namespace) -> int:
-    from sinkenv.distilled import distill
+    from sinkenv.distilled import CV_F_STAR, CV_TARGETS, distill
 
     out = distill(args.sweep, args.model_class, args.out)
+    lo, hi = CV_F_STAR
+    print(f"leave-one-slope-out against the DEM ensemble means, at {lo:g} to {hi:g} x the bench "
+          f"peak (the env's loads); targets {CV_TARGETS['mean_abs_percent']:g} % mean, "
+          f"{CV_TARGETS['max_abs_percent']:g} % max")
     for mc, cv in out["cross_validation"].items():
         mean, mx = cv["mean_abs_percent"], cv["max_abs_percent"]
-        cover = cv["coverage"]
-        print(f"{mc:>6}: leave-one-slope-out miss "
+        cover, floor = cv["coverage"], cv.get("noise_floor_percent")
+        print(f"{mc:>6}: miss "
               + (f"{mean:.1f} % mean, {mx:.1f} % max, its 95 % band covers {100 * cover:.0f} %"
+                 + (f" (the held-out means' own noise: {floor:.1f} %)" if floor else "")
                  if mean is not None else "- (no interior slope)"))
-    print(f"kept {out['model_class']}; wrote {out['path']}")
+    print(f"kept {out['model_class']} (nearest both targets); wrote {out['path']}")
     return 0
 
 
@@ -247,9 +303,11 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--entry", choices=["slow", "fast"], default="fast")
     b.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")
     b.add_argument("--gravity", default="earth", help="earth | moon | mars | m/s^2")
-    b.add_argument("--backend", choices=["dem", "rft", "bekker", "rigid"], default="dem",
+    b.add_argument("--backend", choices=["dem", "rft", "bekker", "rigid", "distilled"],
+                   default="dem",
                    help="sinkage model: dem (particles), rft (resistive force theory on the MuJoCo "
-                        "gripper), bekker (closed form), rigid (MuJoCo's rigid floor)")
+                        "gripper), bekker (closed form), rigid (MuJoCo's rigid floor), distilled "
+                        "(the DEM campaign's model, models/distilled_model.json)")
     b.add_argument("--radius-mm", type=float, default=None, help="DEM particle radius (default 4)")
     b.add_argument("--young-scale", type=float, default=None, help="DEM Young's modulus factor")
     b.add_argument("--gravity-scaling", choices=("similar", "fixed"), default=None,

@@ -294,6 +294,15 @@ class DistilledSinkage:
             c += w * (ck if ck == ck else 0.0)
         return m, math.hypot(c, self.relative_error * m), False
 
+    def fail_from(self, soil: str, entry: str, gravity: float) -> float | None:
+        """The slope (deg) from which the model calls a slope failure at ``gravity`` (the
+        nearest campaign gravity's sheet), or None where the campaign saw none."""
+        gs = self._gs.get((soil, entry), [])
+        if not gs:
+            return None
+        g = min(gs, key=lambda x: abs(math.log(x) - math.log(gravity)))
+        return self._by[(soil, entry, g)].fail_from_deg
+
     # -- storage ------------------------------------------------------------------------------
     def save(self, path: str | Path) -> Path:
         from sinkenv.io import write_json_atomic
@@ -465,10 +474,14 @@ def leave_one_slope_out(curves: list[EnsembleCurve], model_class: str = "table",
     ensemble means at the loads ``f_range`` (F*; :data:`CV_F_STAR`, the env's): mean and max
     over loads and slopes, per held-out slope at its loads and at the bench peak; and how
     often the stated uncertainty covers the held-out mean (the model fitted without the
-    slope, its ``e`` measured on what that model was given)."""
+    slope, its ``e`` measured on what that model was given). ``noise_floor_percent`` is the
+    mean miss a perfect model would have, from the held-out means' own noise (E|N(0, SE)| =
+    0.8 SE, SE their CI over t): a mean miss near it is as good as the campaign can tell."""
     groups = _groups(curves)
     by_group = {k: _group_misses(v, model_class, f_range) for k, v in groups.items()}
-    report, misses = [], []
+    from sinkenv.stats import t_factor
+
+    report, misses, floor = [], [], []
     covered = total = 0
     for k, (_, per) in by_group.items():
         others = [m for k2, (rel2, _) in by_group.items() if k2 != k for m in rel2]
@@ -483,16 +496,22 @@ def leave_one_slope_out(curves: list[EnsembleCurve], model_class: str = "table",
                 m, c = _bilinear(sheet, held.slope_deg, f)
                 covered += abs(m - z) <= math.hypot(c, e * m)
                 total += 1
+            # the miss a perfect model would have: the held-out mean's own noise, E|N(0, SE)|
+            se = [np.interp(f, held.f_star, held.ci_mm) / z / t_factor(held.n_beds)
+                  for f, z in _points(held, sheet, f_range)] if held.n_beds > 1 else []
+            floor += [math.sqrt(2 / math.pi) * x for x in se]
             at_peak = _bilinear(sheet, held.slope_deg, 1.0)[0]
             z_peak = float(np.interp(1.0, held.f_star, held.mean_mm))
             report.append({"soil": held.soil, "entry": held.entry, "gravity": held.gravity,
                            "slope_deg": held.slope_deg,
                            "mean_abs_percent": 100 * float(np.mean(np.abs(rel))),
                            "max_abs_percent": 100 * float(np.max(np.abs(rel))),
-                           "peak_percent": 100 * (at_peak - z_peak) / z_peak})
+                           "peak_percent": 100 * (at_peak - z_peak) / z_peak,
+                           "se_percent": 100 * float(np.mean(se)) if se else None})
     return {"model_class": model_class, "f_star_range": list(f_range), "held_out": report,
             "mean_abs_percent": 100 * float(np.mean(np.abs(misses))) if misses else None,
             "max_abs_percent": 100 * float(np.max(np.abs(misses))) if misses else None,
+            "noise_floor_percent": 100 * float(np.mean(floor)) if floor else None,
             "coverage": covered / total if total else None, "n_points": total}
 
 
@@ -582,6 +601,56 @@ def distill(sweeps: Sequence[str | Path], model_class: str = "auto",
     path = model.save(Path(out) if out is not None else distilled_path())
     _load_cached.cache_clear()
     return {"model_class": model_class, "path": str(path), "cross_validation": cv}
+
+
+def bench_result(slope_deg: float, entry: str = "slow", gravity: str | float = "earth",
+                 soil: str = "toyoura", peak_load: float | None = None,
+                 model: DistilledSinkage | None = None):
+    """The bench protocol answered by the distilled model (``sinkenv bench --backend
+    distilled``): the load-sinkage curve at the slow entry's load levels (1 N steps for the
+    fast entry), from the planet's preload to ``peak_load`` (default the planet's bench peak),
+    with the model's 95 % half-width at each level. A slope the campaign saw fail raises
+    :class:`~sinkenv.errors.SlopeFailure`, as the simulated backends do."""
+    import time
+
+    from sinkenv.bench.load_law import bench_increment, bench_preload
+    from sinkenv.bench.simulation import BenchResult, LoadCurve
+    from sinkenv.constants import gravity_value
+    from sinkenv.errors import SlopeFailure
+    from sinkenv.restraint import DEFAULT_WRIST
+
+    t0 = time.perf_counter()
+    model = model if model is not None else load_distilled()
+    g = gravity_value(gravity)
+    pre = bench_preload(g)
+    peak = peak_load_of(g) if peak_load is None else float(peak_load)
+    step = bench_increment(g) if entry == "slow" else 1.0 * g / EARTH_G
+    loads = [pre + step * k for k in range(int((peak - pre) / step + 1e-9) + 1)]
+    if loads[-1] < peak - 1e-9:
+        loads.append(peak)
+    speed = 0.0 if entry == "slow" else 1.0
+    out = [model.sinkage(f, slope_deg, g, speed, soil) for f in loads]
+    if out[-1][2]:
+        raise SlopeFailure(f"slope {slope_deg:g} deg: the campaign's DEM bed kept flowing there "
+                           f"(the distilled model fails from {model.fail_from(soil, entry, g):g} "
+                           "deg)")
+    z = [a for a, _, _ in out]
+    ci = [u for _, u, _ in out]
+    wall = time.perf_counter() - t0
+    return BenchResult(slope_deg=float(slope_deg), entry=entry, gravity=g, backend="distilled",
+                       peak_load_N=float(peak), sinkage_m=z[-1],
+                       curve=LoadCurve(time_s=[0.0] * len(loads), load_N=loads, sinkage_m=z,
+                                       ci_m=ci),
+                       palm_speed_end=0.0, max_limit_violation_rad=0.0, max_limit_violation_m=0.0,
+                       wall_s=wall, sim_time_s=0.0, soil=soil,
+                       extras={"sinkage_ci_mm": 1e3 * ci[-1], "preload_N": pre,
+                               "wrist": DEFAULT_WRIST, "model_class": model.model_class,
+                               "code_version": model.provenance.get("code_version")})
+
+
+def peak_load_of(gravity: float) -> float:
+    """Alias of :func:`peak_load` for callers that shadow the name (an argument ``peak_load``)."""
+    return peak_load(gravity)
 
 
 def campaign_cases(rows: Iterable[dict]) -> list[dict]:

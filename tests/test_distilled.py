@@ -221,7 +221,7 @@ def test_distill_fits_a_campaign_table_and_the_backend_answers_from_it(tmp_path,
     out = tmp_path / "distilled.json"
     assert main(["distill", "--sweep", str(csv_path), "--out", str(out)]) == 0
     printed = capsys.readouterr().out
-    assert "leave-one-slope-out miss" in printed and "kept" in printed
+    assert "leave-one-slope-out against the DEM" in printed and "kept" in printed
     doc = json.loads(out.read_text())
     assert doc["provenance"]["code_version"] == "v1" and doc["provenance"]["rows"] == 48
     assert set(doc["provenance"]["cross_validation"]) == set(MODEL_CLASSES)
@@ -308,3 +308,27 @@ def test_campaign_cases_read_each_case_at_the_bench_peak_with_its_ci_over_beds(t
     assert c["sinkage_mm"] == pytest.approx(truth_mm(1.0, 10.0), rel=0.06)
     assert len(c["curve"]["sinkage_ci_mm"]) == len(c["curve"]["load_N"])
     assert c["curve"]["load_N"][0] == pytest.approx(5.0) and c["curve"]["load_N"][-1] == pytest.approx(99.0)
+
+
+def test_sinkenv_bench_answers_every_slope_from_the_distilled_model(tmp_path, monkeypatch, capsys):
+    import sinkenv.distilled as distilled
+    from sinkenv.cli import main
+
+    model = tmp_path / "distilled.json"
+    distilled.distill([_sweep_csv(tmp_path / "campaign.csv")], out=model)
+    monkeypatch.setattr(distilled, "distilled_path", lambda: model)
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--backend", "distilled", "--slopes", "0,10,20,30", "--entry", "slow",
+                 "--json", str(out), "--quiet"]) == 0
+    cases = json.loads(out.read_text())["cases"]
+    assert [c["slope_deg"] for c in cases] == [0.0, 10.0, 20.0, 30.0]
+    for c in cases:
+        assert c["backend"] == "distilled" and c["peak_load_N"] == pytest.approx(66.0)
+        assert c["sinkage_mm"] == pytest.approx(truth_mm(1.0, c["slope_deg"]), rel=0.08)
+        assert 0.0 < c["sinkage_ci_mm"] < 0.5 * c["sinkage_mm"]
+        assert np.all(np.diff(c["curve"]["sinkage_mm"]) >= 0.0)  # monotone in load
+    assert "distilled" in capsys.readouterr().out
+    assert main(["bench", "--backend", "distilled", "--seeds", "0,1"]) == 2
+    assert "--seeds set the simulation" in capsys.readouterr().err
+    assert main(["bench", "--backend", "distilled", "--wrist", "universal"]) == 2
+    assert "distilled backend answers for the bench as built" in capsys.readouterr().err
