@@ -8,7 +8,10 @@ measured). A method that reports a slope failure where the bench measured a sink
 100 % at that point (and the point lists it under ``failed_slopes``).
 
 What each backend was fitted to is in the README: only the 0-degree point (and the repose
-angles), so the 15, 25 and 35 degree errors are predictions for every method.
+angles), so the 15, 25 and 35 degree errors are predictions for every method. Two points come
+from data rather than runs of their own: the DEM campaign (``sinkenv sweep``: the defaults'
+ensembles, read at 66 N) and the model distilled from it, which was fitted to the campaign
+only, so all four bench points are predictions for it too.
 
 Every finished case is written atomically to the results file; a rerun resumes.
 """
@@ -111,8 +114,63 @@ def time_footstep(setting: ChartSetting, repeats: int = 1) -> float:
     return best
 
 
+def campaign_point(rows: list[dict]) -> dict:
+    """The DEM at the defaults as the campaign ran it (``sinkenv sweep`` rows: beds x
+    footprints, curves to 1.5 x the peak), read at the bench's 66 N on each bench slope's
+    ensemble mean curve. Cost: the median wall time of a row (one footprint on a cached bed,
+    to 99 N: an upper bound of the 66-N footstep's)."""
+    from statistics import median
+
+    from sinkenv.distilled import campaign_cases
+
+    ref = bench_sinkage()
+    cases = {c["slope_deg"]: c for c in campaign_cases(rows)
+             if c["soil"] == "toyoura" and c["entry"] == "slow" and abs(c["gravity"] - 9.81) < 1e-9}
+    missing = [a for a in sorted(ref) if a not in cases]
+    if missing:
+        raise ValueError(f"the campaign holds no slow Toyoura case on Earth at {missing} deg: "
+                         "the chart needs every bench slope")
+    runs = [{"slope_deg": a, "failed": True, "error": "every bed kept flowing"}
+            if cases[a]["failed"] else
+            {"slope_deg": a, "failed": False, "sinkage_mm": cases[a]["sinkage_mm"],
+             "wall_s_per_step": median(float(r["wall_s"]) for r in rows
+                                       if r["status"] == "ok" and float(r["slope_deg"]) == a)}
+            for a in sorted(ref)]
+    beds = max(c["n_beds"] for c in cases.values())
+    fps = len({r["footprint_mm"] for r in rows})
+    return summarise(ChartSetting("dem", f"the campaign: {beds} beds x {fps} footprints, to 99 N"),
+                     runs)
+
+
+def distilled_point(model=None, repeats: int = 20000) -> dict:
+    """The distilled model (``models/distilled_model.json`` unless ``model``) on the chart: its
+    error against the bench's points (slow entry, 66 N), its cost the mean wall time of one
+    footstep call (``repeats`` of them), and its leave-one-slope-out miss against the DEM
+    (the model's own provenance) under ``cv_mean_abs_percent`` / ``cv_max_abs_percent``."""
+    from sinkenv.distilled import load_distilled
+
+    model = model if model is not None else load_distilled()
+    runs = []
+    for a in sorted(bench_sinkage()):
+        z, _, failed = model.sinkage(66.0, a, 9.81, 0.0, "toyoura")
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            model.sinkage(66.0, a, 9.81, 0.0, "toyoura")
+        wall = (time.perf_counter() - t0) / repeats
+        runs.append({"slope_deg": a, "failed": True, "error": "the campaign's slope failure"}
+                    if failed else
+                    {"slope_deg": a, "failed": False, "sinkage_mm": 1e3 * z,
+                     "wall_s_per_step": wall})
+    point = summarise(ChartSetting("distilled", f"{model.model_class}, from the campaign"), runs)
+    cv = model.provenance.get("cross_validation", {}).get(model.model_class, {})
+    point.update(cv_mean_abs_percent=cv.get("mean_abs_percent"),
+                 cv_max_abs_percent=cv.get("max_abs_percent"))
+    return point
+
+
 def run_chart(path: Path, settings: list[ChartSetting] | None = None,
-              progress: bool = True, retime: bool = False) -> dict:
+              progress: bool = True, retime: bool = False,
+              campaign: Path | None = None) -> dict:
     """Run (or resume) every point; return ``{"points": [...], "runs": {...}}``.
 
     ``retime``: measure each setting's cost again as one 0-degree footstep on a quiet machine
@@ -138,6 +196,14 @@ def run_chart(path: Path, settings: list[ChartSetting] | None = None,
         if t is not None:
             p["wall_s_per_step_runs"] = p["wall_s_per_step"]
             p["wall_s_per_step"] = t
+    if campaign is not None:  # the DEM at the defaults, and the model distilled from it
+        from sinkenv.campaign_table import read_results
+
+        points.append(campaign_point(read_results(Path(campaign))))
+        try:
+            points.append(distilled_point())
+        except FileNotFoundError:  # no model fitted yet: the campaign's point alone
+            pass
     out = {"points": points, "runs": done, "timings": timings,
            "settings": {s.label: asdict(s.dem) for s in settings if s.backend == "dem"}}
     write_json_atomic(path, out)

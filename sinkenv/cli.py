@@ -157,7 +157,8 @@ def _cmd_chart(args: argparse.Namespace) -> int:
     from sinkenv.chart import run_chart
     from sinkenv.plots import plot_cost_error
 
-    out = run_chart(args.json, progress=not args.quiet, retime=args.retime)
+    campaign = args.campaign if args.campaign and args.campaign.is_file() else None
+    out = run_chart(args.json, progress=not args.quiet, retime=args.retime, campaign=campaign)
     print(f"{'backend':>7} {'setting':<28} {'s/step':>9} {'MAPE %':>7}  failed")
     for p in out["points"]:
         w = "-" if p["wall_s_per_step"] is None else f"{p['wall_s_per_step']:.3g}"
@@ -374,6 +375,10 @@ def build_parser() -> argparse.ArgumentParser:
     ch.add_argument("--json", type=Path, default=Path("benchmarks/results/chart.json"),
                     help="results file; finished cases in it are not rerun")
     ch.add_argument("--plot", type=Path, default=None)
+    ch.add_argument("--campaign", type=Path,
+                    default=Path("benchmarks/results/campaign_toyoura_earth.csv"),
+                    help="a DEM campaign table: its point (the defaults' ensembles) and the "
+                         "distilled model's go on the chart (skipped where the file is absent)")
     ch.add_argument("--retime", action="store_true",
                     help="re-measure each setting's cost as one 0-degree footstep (run it on a quiet machine)")
     ch.add_argument("--quiet", action="store_true")

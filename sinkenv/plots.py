@@ -246,7 +246,8 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
     """Wall time per footstep (log x) against mean error over the bench's points: filled, a
     failed slope counted as a 100 % miss; hollow, over the slopes where the method gives a
     number."""
-    colours = {"bekker": "tab:green", "rft": "tab:orange", "dem": "tab:blue", "rigid": "tab:gray"}
+    colours = {"bekker": "tab:green", "rft": "tab:orange", "dem": "tab:blue", "rigid": "tab:gray",
+               "distilled": "tab:purple"}
     fig, ax = plt.subplots(figsize=(8.5, 5.0), constrained_layout=True)
     placed: list[tuple[float, float]] = []
     for p in points:
@@ -260,6 +261,9 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
             ax.scatter(x, y2, s=60, facecolor="none", edgecolor=c, zorder=3)
             ax.plot([x, x], [y2, y], color=c, lw=0.8, ls=":")
         note = f"{p['backend']}: {p['setting']}"
+        if p.get("cv_mean_abs_percent") is not None:
+            note += (f" (against the DEM's held-out slopes: {p['cv_mean_abs_percent']:.1f} % "
+                     f"mean, {p['cv_max_abs_percent']:.0f} % max)")
         dy = _label_offset(placed, x, y, 0.5, 6.0, 11)
         ax.annotate(note, (x, y), textcoords="offset points", xytext=(7, dy), fontsize=8)
     ax.set_xscale("log")

@@ -76,3 +76,27 @@ def test_the_slope_ratio_chart_reaches_the_bench_ratio(tmp_path, monkeypatch):
     out = plots.plot_slope_ratios(rows, tmp_path / "r.png", bench_ratio=1.71, theory_ratio=0.29)
     assert out.is_file() and out.stat().st_size > 10_000
     assert limits[0][1] >= 1.71  # the bench's ratio is on the chart, not cut off
+
+
+def test_the_campaign_and_its_distilled_model_join_the_chart(tmp_path, monkeypatch):
+    import sinkenv.distilled as distilled
+    from sinkenv.campaign_table import read_results
+    from sinkenv.reference import bench_sinkage
+    from test_distilled import _sweep_csv
+
+    table = _sweep_csv(tmp_path / "campaign.csv")
+    model = tmp_path / "distilled.json"
+    distilled.distill([table], out=model)
+    monkeypatch.setattr(distilled, "distilled_path", lambda: model)
+    out = run_chart(tmp_path / "c.json", [ChartSetting("bekker", "closed form")], progress=False,
+                    campaign=table)
+    bekker, dem, dist = out["points"]
+    assert dem["backend"] == "dem" and "3 beds x 2 footprints" in dem["setting"]
+    assert dem["wall_s_per_step"] == 60.0  # the rows' median wall time
+    cases = {c["slope_deg"]: c for c in distilled.campaign_cases(read_results(table))}
+    ref = bench_sinkage()
+    assert dem["errors_percent"]["15"] == pytest.approx(
+        100 * abs(cases[15.0]["sinkage_mm"] - 1e3 * ref[15.0]) / (1e3 * ref[15.0]))
+    assert dist["backend"] == "distilled" and dist["wall_s_per_step"] < 1e-3
+    assert set(dist["errors_percent"]) == {"0", "15", "25", "35"}
+    assert dist["cv_mean_abs_percent"] is not None and dist["cv_max_abs_percent"] is not None
