@@ -271,3 +271,24 @@ def test_fit_models_refuses_a_campaign_without_the_case_it_fits_to(tmp_path):
         fit_models(dem_json=path, only="bekker")
     with pytest.raises(ValueError, match="only must be"):
         fit_models(only="chart")
+    with pytest.raises(ValueError, match="target 'campaign' needs the campaign table"):
+        fit_models(only="rft", target="campaign")
+
+
+def test_rft_fitted_to_the_campaign_hits_the_campaigns_flat_point_not_the_bench(monkeypatch):
+    import sinkenv.bench.cases as cases
+    from sinkenv.bench.cheap_models import calibrate_rft
+
+    # a stand-in RFT run, linear in xi, so the fit's target is all that is tested here
+    class Run:
+        def __init__(self, **kw):
+            self.xi = kw["rft_xi"]
+
+        def run(self):
+            return type("R", (), {"sinkage_m": 1e-3 * (30.0 - 30.0 * self.xi)})()
+
+    monkeypatch.setattr(cases, "BenchCase", Run)
+    out = calibrate_rft(campaign={"sinkage_mm": 11.5, "n_beds": 3})
+    assert out["sinkage_mm"] == pytest.approx(11.5, abs=0.05) and out["target"] == "campaign"
+    assert "no bench point" in out["fitted"]["xi"]
+    assert calibrate_rft()["sinkage_mm"] == pytest.approx(12.98, abs=0.05)

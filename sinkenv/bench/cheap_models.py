@@ -9,7 +9,8 @@ density is the regolith grain density times the Toyoura bed's packing.
 Nothing at 15, 25 or 35 degrees is used.
 
 RFT: the medium scaling factor ``xi`` makes the RFT bench run hit the 0-degree point
-(:func:`calibrate_rft`, regula falsi on the MuJoCo run).
+(:func:`calibrate_rft`, regula falsi on the MuJoCo run): the bench's, or with ``target
+"campaign"`` the DEM campaign's 0-degree ensemble at 66 N (then no bench point is fitted).
 """
 
 from __future__ import annotations
@@ -124,15 +125,16 @@ def fit_bekker(dem_case: dict, soils_materials: dict | None = None, target: str 
 
 
 def calibrate_rft(bracket: tuple[float, float] = (0.3, 0.8), tol_mm: float = 0.05,
-                  max_evals: int = 6) -> dict:
-    """Fit ``xi`` so the RFT bench (slow entry, 0 deg, 66 N, Earth) gives the measured 12.98 mm.
+                  max_evals: int = 6, campaign: dict | None = None) -> dict:
+    """Fit ``xi`` so the RFT bench (slow entry, 0 deg, 66 N, Earth) gives the measured 12.98 mm,
+    or, given ``campaign`` (:func:`campaign_case`), the DEM campaign's 0-degree sinkage at 66 N.
 
     The regolith's ``xi`` is Toyoura's times :func:`~sinkenv.terramechanics.rft_ground.soil_factor`
     (a prediction, computed where it is used, as for the Bekker backend)."""
     from sinkenv.bench.cases import BenchCase
     from sinkenv.fitting import regula_falsi
 
-    target = 1e3 * bench_sinkage()[0.0]
+    target = 1e3 * bench_sinkage()[0.0] if campaign is None else float(campaign["sinkage_mm"])
     evals: list[tuple[float, float]] = []
 
     def residual(xi: float) -> float:
@@ -143,8 +145,14 @@ def calibrate_rft(bracket: tuple[float, float] = (0.3, 0.8), tol_mm: float = 0.0
     xi, res = regula_falsi(residual, bracket[0], bracket[1], tol_mm, max_evals, evals, what="xi")
     return {"xi": float(xi), "sinkage_mm": float(target - res), "target_mm": target,
             "evaluations": [{"xi": x, "sinkage_mm": target - r} for x, r in evals],
-            "fitted": {"xi": "0-deg bench point, slow entry, 12.98 mm at 66 N"},
-            "predicted": "every slope > 0 (slope law), other soils and gravities",
+            "target": "bench" if campaign is None else "campaign",
+            "fitted": ({"xi": "0-deg bench point, slow entry, 12.98 mm at 66 N"}
+                       if campaign is None else
+                       {"xi": f"the DEM campaign's 0-deg slow ensemble at 66 N ({target:.2f} mm, "
+                              f"{campaign.get('n_beds')} beds); no bench point"}),
+            "predicted": ("every slope > 0 (slope law), other soils and gravities"
+                          if campaign is None else "every bench point (0 deg included), every "
+                          "slope, soil and gravity"),
             "soil_factor": {soil: rft_ground.soil_factor(soil) for soil in ("toyoura", "regolith")},
             "element_spacing_m": rft_ground.ELEMENT_SPACING, "omega_dt": rft_ground.OMEGA_DT}
 
@@ -164,8 +172,8 @@ def fit_models(dem_json: str | Path | None = None, sweep: str | Path | None = No
     """Fit Bekker (on the DEM's 0-degree slow Toyoura case of ``dem_json``, a bench JSON,
     default :data:`DEFAULT_DEM_JSON`, or of ``sweep``, a campaign table: its ensemble over the
     table's beds and footprints, :func:`campaign_case`; ``k_phi'`` to ``target``, see
-    :func:`fit_bekker`) and RFT (on the bench), or the one named by ``only``; write each
-    section into ``models/fast_backends.json``. Returns the sections."""
+    :func:`fit_bekker`) and RFT (its ``xi`` to the same ``target``), or the one named by
+    ``only``; write each section into ``models/fast_backends.json``. Returns the sections."""
     if only not in (None, "bekker", "rft"):
         raise ValueError(f"only must be 'bekker', 'rft' or None, got {only!r}")
     if target not in BEKKER_TARGETS:
@@ -194,7 +202,10 @@ def fit_models(dem_json: str | Path | None = None, sweep: str | Path | None = No
         update("bekker", entry)
         out["bekker"] = entry
     if only in (None, "rft"):
-        entry = calibrate_rft()
+        if target == "campaign" and not sweep:
+            raise ValueError("target 'campaign' needs the campaign table (sweep)")
+        entry = calibrate_rft(campaign=campaign_case(read_results(Path(sweep)))
+                              if target == "campaign" else None)
         print(f"rft: xi = {entry['xi']:.4g} ({entry['sinkage_mm']:.3f} mm at 0 deg)")
         update("rft", entry)
         out["rft"] = entry
