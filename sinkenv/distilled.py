@@ -294,6 +294,48 @@ class DistilledSinkage:
             c += w * (ck if ck == ck else 0.0)
         return m, math.hypot(c, self.relative_error * m), False
 
+    def check_domain(self, soil: str, gravities: Sequence[float], slope_range: tuple[float, float],
+                     load_range: tuple[float, float], speed_range: tuple[float, float],
+                     names: dict[str, str] | None = None) -> None:
+        """Refuse, naming the parameter, a use whose every step may leave the campaign's domain:
+        a soil or an entry speed it does not hold, a gravity outside its gravities, a slope
+        range past its highest slope (where no failure was seen above it), a load range past
+        its ``F*`` at some gravity. ``names`` maps ``soil``, ``gravity``, ``slope_range``,
+        ``load``, ``step_speed_range`` to the caller's parameter names (the env's)."""
+        n = {k: k for k in ("soil", "gravity", "slope_range", "load", "step_speed_range")}
+        n.update(names or {})
+        entries = sorted(e for s, e in self._gs if s == soil)
+        if not entries:
+            raise ValueError(f"{n['soil']} must be one of the distilled model's soils "
+                             f"{self._soils}, got {soil!r}")
+        need = {"slow"} if speed_range[1] <= 0.0 else (
+            {"fast"} if speed_range[0] >= 1.0 else {"slow", "fast"})
+        if not need <= set(entries):
+            allowed = "(0, 0), the slow entry" if entries == ["slow"] else "(1, 1), the fast entry"
+            raise ValueError(f"{n['step_speed_range']} must be {allowed}: the campaign of the "
+                             f"distilled model holds the {' and '.join(entries)} entry of {soil} "
+                             f"only, got {tuple(speed_range)}")
+        for entry in need:
+            gs = self._gs[(soil, entry)]
+            for g in gravities:
+                if not gs[0] - 1e-9 <= g <= gs[-1] + 1e-9:
+                    raise ValueError(f"{n['gravity']} {g:g} m/s^2 is outside the distilled "
+                                     f"model's gravities [{gs[0]:g}, {gs[-1]:g}] m/s^2 for {soil}")
+                sheet = self._by[(soil, entry, min(gs, key=lambda x: abs(x - g)))]
+                top = sheet.fail_from_deg if sheet.fail_from_deg is not None else sheet.slopes[-1]
+                if slope_range[0] < sheet.slopes[0] - 1e-9 or (
+                        sheet.fail_from_deg is None and slope_range[1] > top + 1e-9):
+                    raise ValueError(f"{n['slope_range']} must lie within the distilled model's "
+                                     f"slopes [{sheet.slopes[0]:g}, {top:g}] deg for {soil} "
+                                     f"({entry} entry; no slope failure was seen in its "
+                                     f"campaign), got {tuple(slope_range)}")
+                lo, hi = (x / peak_load(g) for x in load_range)
+                if lo < sheet.f_star[0] - 1e-9 or hi > sheet.f_star[-1] + 1e-9:
+                    raise ValueError(f"{n['load']} {load_range[0]:.3g} to {load_range[1]:.3g} N "
+                                     f"at {g:g} m/s^2 is outside the distilled model's "
+                                     f"{sheet.f_star[0] * peak_load(g):.3g} to "
+                                     f"{sheet.f_star[-1] * peak_load(g):.3g} N")
+
     def fail_from(self, soil: str, entry: str, gravity: float) -> float | None:
         """The slope (deg) from which the model calls a slope failure at ``gravity`` (the
         nearest campaign gravity's sheet), or None where the campaign saw none."""

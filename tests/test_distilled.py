@@ -252,11 +252,21 @@ def test_the_env_steps_on_the_distilled_backend_and_reports_its_uncertainty(tmp_
     backends._footstep_model.cache_clear()
     try:
         env = GripperSinkageEnv(backend="distilled", soil="toyoura", gravity="earth",
-                                slope_range=(0, 30), load_jitter=0.0)
+                                slope_range=(0, 30), load_jitter=0.0, step_speed_range=(0, 0))
         env.reset(seed=0)
         _, _, _, _, info = env.step(env.action_for(0, 10.0, 0.0))
         assert info["backend"] == "distilled" and not info["failed"]
         assert 0.0 < info["sinkage_uncertainty_mm"] < 0.5 * info["sinkage_mm"]
+        # a use that would leave the campaign is refused when the env is made, naming why
+        kw = dict(backend="distilled", soil="toyoura", gravity="earth", slope_range=(0, 30),
+                  step_speed_range=(0, 0))
+        for bad, match in (({"step_speed_range": (0, 1)}, r"step_speed_range must be \(0, 0\)"),
+                           ({"slope_range": (0, 40)}, r"slope_range must lie within .* \[0, 35\]"),
+                           ({"soil": "random"}, "soil must be one of the distilled model's"),
+                           ({"gravity": "moon"}, "gravity 1.62 m/s\\^2 is outside"),
+                           ({"load_jitter": 0.5, "robot_mass": 40.0}, "the foot load .* is outside")):
+            with pytest.raises(ValueError, match=match):
+                GripperSinkageEnv(**{**kw, **bad})
     finally:
         backends._footstep_model.cache_clear()
 

@@ -316,6 +316,16 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                 f"robot_mass {self.robot_mass:g} kg on legs_in_stance {self.legs_in_stance} puts "
                 f"{max(base) * (1 + j):.4g} N on the foot: it must be at most {LOAD_LIMIT_N:g} N")
 
+        if backend == "distilled":  # every step inside the campaign's domain, or refused here
+            from sinkenv.distilled import load_distilled
+
+            for s in (SOIL_CHOICES if soil == "random" else (soil,)):
+                load_distilled().check_domain(
+                    s, self._gravity_choices, self.slope_range,
+                    (min(base) * (1.0 - j), max(base) * (1.0 + j)), self.step_speed_range,
+                    names={"load": f"the foot load (robot_mass {self.robot_mass:g} kg, "
+                                   f"legs_in_stance {self.legs_in_stance}, load_jitter {j:g})"})
+
         # -- sinkage models (no MuJoCo here: bench backends run only when stepped) --------
         self._bekker = backend == "bekker"
         self._nominal = footstep_model("bekker", "toyoura").model
