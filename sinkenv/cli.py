@@ -435,8 +435,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "writes models/distilled_model.json")
     ds.add_argument("--sweep", nargs="+", required=True, type=Path,
                     help="`sinkenv sweep` results CSVs of one code version")
-    ds.add_argument("--model-class", choices=("auto", "table", "power"), default="auto",
-                    help="auto: the one with the smaller leave-one-slope-out miss")
+    ds.add_argument("--model-class", choices=("auto", "table", "smooth", "power"),
+                    default="auto",
+                    help="auto: the one nearest both leave-one-slope-out targets")
     ds.add_argument("--out", type=Path, default=None,
                     help="where to write the model (default: models/distilled_model.json)")
     ds.set_defaults(func=_cmd_distill)
