@@ -69,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
                                title=f"{a.table.name}: sinkage at 66 N against slope "
                                      f"({len(rows)} rows)")
     p2 = plot_load_sinkage(standing, f"{stem}_curves.png",
-                           title=f"{a.table.name}: mean curves, 95 % band over beds")
+                           title=f"{a.table.name}: mean curves")
     print(f"wrote {p1} and {p2}")
     return 0
 
