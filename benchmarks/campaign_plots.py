@@ -1,12 +1,16 @@
 """A campaign table drawn: sinkage against slope with its CI, and the load-sinkage curves.
 
-    python benchmarks/campaign_plots.py benchmarks/results/campaign_toyoura_earth.csv
+    python benchmarks/campaign_plots.py benchmarks/results/campaign_toyoura_earth.csv \
+        [--sinkage-vs-slope benchmarks/results/sinkage_vs_slope.png]
 
 Reads a ``sinkenv sweep`` table (a row per bed and footprint), takes each case's ensemble over
 its beds (:func:`sinkenv.distilled.campaign_cases`: the mean curve, the 95 % CI over beds),
 prints the sinkage at the bench's 66 N against the bench, and draws
 ``<table>_slopes.png`` (the ensemble means with their CI, the closed-form Bekker model and
 the bench's points) and ``<table>_curves.png`` (each slope's mean curve and band).
+``--sinkage-vs-slope PATH`` also draws the README's figure: the bench, the DEM campaign with its
+CI, and every cheap model at the campaign's slopes (Bekker, RFT run here, about 15 s a slope,
+and the distilled model with its 95 % band where ``models/distilled_model.json`` exists).
 """
 from __future__ import annotations
 
@@ -41,6 +45,8 @@ def scatter(rows: list[dict], slope: float, entry: str) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("table", type=Path)
+    ap.add_argument("--sinkage-vs-slope", type=Path, default=None,
+                    help="also draw the bench, the DEM and every cheap model here")
     a = ap.parse_args(argv)
     rows = read_results(a.table)
     if not rows:
@@ -71,7 +77,44 @@ def main(argv: list[str] | None = None) -> int:
     p2 = plot_load_sinkage(standing, f"{stem}_curves.png",
                            title=f"{a.table.name}: mean curves")
     print(f"wrote {p1} and {p2}")
+    if a.sinkage_vs_slope:
+        every = standing + lines[len(standing):] + cheap_models(slopes)
+        p3 = plot_sinkage_vs_slope(every, a.sinkage_vs_slope, failed_slopes=failed,
+                                   title="Sinkage at 66 N against slope, slow entry, Toyoura: the "
+                                         "bench, the DEM campaign and the cheap models")
+        print(f"wrote {p3}")
     return 0
+
+
+def cheap_models(slopes: list[float]) -> list[dict]:
+    """RFT (run: the MuJoCo gripper on its RFT bed) and the distilled model (where fitted) at
+    ``slopes``, slow entry, 66 N, Earth, as plot cases."""
+    from tqdm import tqdm
+
+    from sinkenv.bench import BenchCase
+    from sinkenv.errors import SlopeFailure
+
+    out = []
+    for s in tqdm(slopes, desc="rft", unit="slope"):
+        try:
+            r = BenchCase(slope_deg=s, entry="slow", backend="rft").run()
+        except SlopeFailure:
+            continue
+        out.append({"backend": "rft", "entry": "slow", "soil": "toyoura", "gravity": 9.81,
+                    "slope_deg": s, "wrist": "rigid", "sinkage_mm": 1e3 * r.sinkage_m})
+    try:
+        from sinkenv.distilled import load_distilled
+
+        model = load_distilled()
+    except FileNotFoundError:
+        return out
+    for s in np.arange(slopes[0], slopes[-1] + 1e-9, 2.5):
+        z, u, failed = model.sinkage(66.0, float(s), 9.81, 0.0, "toyoura")
+        if not failed:
+            out.append({"backend": "distilled", "entry": "slow", "soil": "toyoura",
+                        "gravity": 9.81, "slope_deg": float(s), "wrist": "rigid",
+                        "sinkage_mm": 1e3 * z, "sinkage_ci_mm": 1e3 * u})
+    return out
 
 
 if __name__ == "__main__":
