@@ -155,3 +155,26 @@ def test_rl_zoo3_trains_a_few_hundred_steps(tmp_path):
     assert any(z.name == "sinkenv:GripperSinkage-v0.zip" or z.name.endswith("GripperSinkage-v0.zip")
                for z in zips), zips
     assert list(tmp_path.rglob("vecnormalize.pkl"))
+
+
+def test_seeds_trains_each_seed_reports_mean_and_sd_resumes_and_ships(tmp_path, monkeypatch):
+    import training.seeds as seeds
+
+    out, js = tmp_path / "agent", tmp_path / "seeds.json"
+    tiny = ["--timesteps", "1024", "--n-envs", "2", "--n-steps", "256", "--batch-size", "256",
+            "--n-epochs", "1", "--eval-freq", "1024", "--eval-episodes", "2",
+            "--progress-bar", "false", "--output", str(out), "--json", str(js), "--episodes", "3"]
+    assert seeds.main(["--seeds", "0,1", "--ship", "1"] + tiny) == 0
+    doc = json.loads(js.read_text())
+    assert set(doc["seeds"]) == {"0", "1"}
+    err = doc["summary"]["ppo"]["mean_abs_error_mm"]
+    vals = [doc["seeds"][s]["evaluation"]["policies"]["ppo"]["mean_abs_error_mm"] for s in "01"]
+    assert err["values"] == vals and err["mean"] == pytest.approx(np.mean(vals))
+    assert err["sd"] == pytest.approx(np.std(vals, ddof=1))
+    assert (tmp_path / "agent.zip").read_bytes() == (tmp_path / "agent_seed1.zip").read_bytes()
+    assert stats_path(tmp_path / "agent.zip").is_file()
+    # a rerun keeps the finished seeds and trains only the new one
+    trained = []
+    monkeypatch.setattr(seeds, "train", lambda cfg: trained.append(cfg.seed) or pytest.fail("retrained"))
+    assert seeds.main(["--seeds", "0,1"] + tiny) == 0
+    assert trained == []
