@@ -262,9 +262,9 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
             ax.plot([x, x], [y2, y], color=c, lw=0.8, ls=":")
         note = f"{p['backend']}: {p['setting']}"
         if p.get("cv_mean_abs_percent") is not None:
-            note += (f" (against the DEM's held-out slopes: {p['cv_mean_abs_percent']:.1f} % "
-                     f"mean, {p['cv_max_abs_percent']:.0f} % max)")
-        dy = _label_offset(placed, x, y, 0.5, 6.0, 11)
+            note += (f"\n(held-out DEM slopes: {p['cv_mean_abs_percent']:.1f} % mean, "
+                     f"{p['cv_max_abs_percent']:.0f} % max)")
+        dy = -26 if "\n" in note else _label_offset(placed, x, y, 0.5, 6.0, 11)  # two lines: below
         ax.annotate(note, (x, y), textcoords="offset points", xytext=(7, dy), fontsize=8)
     ax.set_xscale("log")
     lo, hi = ax.get_xlim()
@@ -272,8 +272,8 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
     ax.set_xlabel("wall time of one footstep (5 N to 66 N, slow entry), s")
     ax.set_ylabel("mean |error| over the bench's 0/15/25/35 deg points, %")
     ax.axhline(13.5, color="k", lw=0.8, ls="--")
-    ax.text(lo * 1.3, 14.5, "the study's commercial MBD+DEM: 13.5 %, flat ground only, 9 h per run",
-            fontsize=8)
+    ax.text(hi * 50, 14.5, "the study's commercial MBD+DEM: 13.5 %, flat ground only, 9 h per "
+            "run", fontsize=8, ha="right")
     ax.set_ylim(bottom=0)
     ax.grid(True, which="both", alpha=0.3)
     ax.set_title(title or "Cost against error of every sinkage method (filled: a failed slope "
