@@ -80,8 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.sinkage_vs_slope:
         every = standing + lines[len(standing):] + cheap_models(slopes)
         p3 = plot_sinkage_vs_slope(every, a.sinkage_vs_slope, failed_slopes=failed,
-                                   title="Sinkage at 66 N against slope, slow entry, Toyoura: the "
-                                         "bench, the DEM campaign and the cheap models")
+                                   title="Slow entry, Toyoura: bench, DEM campaign, cheap models")
         print(f"wrote {p3}")
     return 0
 
@@ -108,7 +107,8 @@ def cheap_models(slopes: list[float]) -> list[dict]:
         model = load_distilled()
     except FileNotFoundError:
         return out
-    for s in np.arange(slopes[0], slopes[-1] + 1e-9, 2.5):
+    # between the campaign's slopes (at them it is the campaign's mean): its own band shows
+    for s in np.arange(slopes[0] + 2.5, slopes[-1], 5.0):
         z, u, failed = model.sinkage(66.0, float(s), 9.81, 0.0, "toyoura")
         if not failed:
             out.append({"backend": "distilled", "entry": "slow", "soil": "toyoura",
