@@ -342,3 +342,28 @@ def test_sinkenv_bench_answers_every_slope_from_the_distilled_model(tmp_path, mo
     assert "--seeds set the simulation" in capsys.readouterr().err
     assert main(["bench", "--backend", "distilled", "--wrist", "universal"]) == 2
     assert "distilled backend answers for the bench as built" in capsys.readouterr().err
+
+
+def test_both_env_checkers_pass_on_the_distilled_backend(tmp_path, monkeypatch):
+    import warnings
+
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    import sinkenv.backends as backends
+    import sinkenv.distilled as distilled
+    from sinkenv.envs.gripper_sinkage import GripperSinkageEnv
+
+    model = tmp_path / "distilled.json"
+    distilled.distill([_sweep_csv(tmp_path / "campaign.csv")], out=model)
+    monkeypatch.setattr(distilled, "distilled_path", lambda: model)
+    backends._footstep_model.cache_clear()
+    try:
+        env = GripperSinkageEnv(backend="distilled", soil="toyoura", gravity="earth",
+                                slope_range=(0, 35), step_speed_range=(0, 0))
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # a checker's warning fails the test
+            check_env(env, skip_render_check=True)  # step determinism: info included
+            sb3_check_env(env, warn=True)
+    finally:
+        backends._footstep_model.cache_clear()

@@ -211,8 +211,8 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     ``info`` of each step: ``sinkage_mm`` (``inf`` on a failed slope), ``expected_mm``,
     ``error_mm`` (``expected - measured``; ``-inf`` on a failed slope), ``slope_deg``,
     ``speed``, ``load_N``, ``candidate``, ``failed`` (slope failure), ``gait_exceeded``,
-    ``soil`` (the true one), ``gravity``, ``backend``, ``step_wall_s`` (the backend's time),
-    the reward terms, and where the backend states one (``distilled``)
+    ``soil`` (the true one), ``gravity``, ``backend``, ``step_wall_s`` (the simulation's wall
+    time; 0 for bekker and distilled), the reward terms, and where the backend states one (``distilled``)
     ``sinkage_uncertainty_mm``, its own 95 % half-width of the sinkage before the scatter
     (absent on a failed slope).
 
@@ -328,6 +328,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
 
         # -- sinkage models (no MuJoCo here: bench backends run only when stepped) --------
         self._bekker = backend == "bekker"
+        self._lookup = backend == "distilled"  # microseconds, no simulation
         self._nominal = footstep_model("bekker", "toyoura").model
         for g in self._gravity_choices:  # warns once here (not per step) outside the fitted range
             self._nominal.check(max(base) * (1.0 + j), 0.0, g, 0.0)
@@ -479,7 +480,10 @@ class GripperSinkageEnv(gym.Env, EzPickle):
             z = math.inf if failed else 1e3 * model.sinkage(load, slope, g, speed, check=False)
         else:
             fs = self._footstep(self._soil).footstep(load, slope, g, speed)
-            failed, wall = fs.failed, fs.wall_s
+            failed = fs.failed
+            # a simulation's wall time; microseconds of a lookup are noise, and would make the
+            # step's info differ between two runs of the same seed (the env checker's test)
+            wall = 0.0 if self._lookup else fs.wall_s
             z = math.inf if failed else 1e3 * fs.sinkage_m
             unc = 1e3 * fs.uncertainty_m
         self._t += 1
