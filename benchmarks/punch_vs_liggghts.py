@@ -495,6 +495,7 @@ def main(argv=None) -> int:
     p.add_argument("--json", default=None)
     p.add_argument("--plot", default=None)
     p.add_argument("--worker", default=None, help=argparse.SUPPRESS)
+    p.add_argument("--worker-out", default=None, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     scene = SMALL if args.small else Scene()
     seeds = [int(s) for s in args.seeds.split(",")]
@@ -512,7 +513,10 @@ def main(argv=None) -> int:
             run = run_sinkenv(scene, int(seed), args.variant)
         else:
             run = run_liggghts(scene, int(seed), args.variant, args.nprocs)
-        print(json.dumps(run))
+        # to a file, not stdout: a run's curves are some 100 kB, more than a pipe holds, and a
+        # parent that waits on its child before reading would block it on its last print
+        from sinkenv.io import write_json_atomic
+        write_json_atomic(args.worker_out, run)
         return 0
 
     from sinkenv.io import update_json_locked
@@ -538,17 +542,19 @@ def main(argv=None) -> int:
                 else:
                     env["NUMBA_NUM_THREADS"] = str(args.threads)
                     n = args.nprocs
+                out_file = results.with_name(f".{results.stem}_{args.variant}_{c}_{s}.json")
                 cmd = [sys.executable, __file__, "--worker", f"{c}/{s}", "--variant", args.variant,
-                       "--nprocs", str(n)] + (["--small"] if args.small else [])
+                       "--nprocs", str(n), "--worker-out", str(out_file)] + (
+                           ["--small"] if args.small else [])
                 print(f"{c} seed {s}: running ({mode})", flush=True)
-                procs[c] = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, text=True)
+                procs[c] = (subprocess.Popen(cmd, env=env), out_file)
                 if not args.side_by_side:
-                    procs[c].wait()
-            for c, proc in procs.items():
-                out, _ = proc.communicate()
-                if proc.returncode != 0:
+                    procs[c][0].wait()
+            for c, (proc, out_file) in procs.items():
+                if proc.wait() != 0:
                     raise SystemExit(f"{c} seed {s} failed (exit {proc.returncode})")
-                run = json.loads(out.strip().splitlines()[-1])
+                run = json.loads(out_file.read_text())
+                out_file.unlink()
                 run["mode"] = mode
                 done[key(c, s)] = run
                 update_json_locked(results, lambda d, k=key(c, s), r=run:
