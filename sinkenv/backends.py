@@ -154,3 +154,48 @@ def _footstep_model(backend: str, soil: str, mount: str, pivot_height: float | N
         return DistilledFootstep(soil)
     return BenchFootstep(backend, soil, mount=mount, pivot_height=pivot_height,
                          wrist_stiffness=wrist_stiffness, wrist=wrist)
+
+
+def distilled_bench_result(slope_deg: float, entry: str = "slow",
+                           gravity: str | float = "earth", soil: str = "toyoura",
+                           peak_N: float | None = None, model=None):
+    """The bench protocol answered by the distilled model (``sinkenv bench --backend
+    distilled``): the load-sinkage curve at the slow entry's load levels (1 N steps for the
+    fast entry), from the planet's preload to ``peak_N`` (default the planet's bench peak),
+    with the model's 95 % half-width at each level; ``model`` a
+    :class:`~sinkenv.distilled.DistilledSinkage` (default the fitted one). A slope the campaign saw fail raises
+    :class:`~sinkenv.errors.SlopeFailure`, as the simulated backends do."""
+    from sinkenv.bench.load_law import bench_increment, bench_preload
+    from sinkenv.bench.simulation import BenchResult, LoadCurve
+    from sinkenv.constants import gravity_value
+    from sinkenv.errors import SlopeFailure
+    from sinkenv.distilled import EARTH_G, load_distilled, peak_load
+    from sinkenv.restraint import DEFAULT_WRIST
+
+    t0 = time.perf_counter()
+    model = model if model is not None else load_distilled()
+    g = gravity_value(gravity)
+    pre = bench_preload(g)
+    peak = peak_load(g) if peak_N is None else float(peak_N)
+    step = bench_increment(g) if entry == "slow" else 1.0 * g / EARTH_G
+    loads = [pre + step * k for k in range(int((peak - pre) / step + 1e-9) + 1)]
+    if loads[-1] < peak - 1e-9:
+        loads.append(peak)
+    speed = 0.0 if entry == "slow" else 1.0
+    out = [model.sinkage(f, slope_deg, g, speed, soil) for f in loads]
+    if out[-1][2]:
+        raise SlopeFailure(f"slope {slope_deg:g} deg: the campaign's DEM bed kept flowing there "
+                           f"(the distilled model fails from {model.fail_from(soil, entry, g):g} "
+                           "deg)")
+    z = [a for a, _, _ in out]
+    ci = [u for _, u, _ in out]
+    wall = time.perf_counter() - t0
+    return BenchResult(slope_deg=float(slope_deg), entry=entry, gravity=g, backend="distilled",
+                       peak_load_N=float(peak), sinkage_m=z[-1],
+                       curve=LoadCurve(time_s=[0.0] * len(loads), load_N=loads, sinkage_m=z,
+                                       ci_m=ci),
+                       palm_speed_end=0.0, max_limit_violation_rad=0.0, max_limit_violation_m=0.0,
+                       wall_s=wall, sim_time_s=0.0, soil=soil,
+                       extras={"sinkage_ci_mm": 1e3 * ci[-1], "preload_N": pre,
+                               "wrist": DEFAULT_WRIST, "model_class": model.model_class,
+                               "code_version": model.provenance.get("code_version")})

@@ -107,9 +107,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _bench_distilled(args: argparse.Namespace) -> int:
     """``sinkenv bench --backend distilled``: the bench protocol answered by the distilled
     model (no simulation; the DEM options do not apply and are refused)."""
-    from sinkenv.backends import check_backend_restraint
+    from sinkenv.backends import check_backend_restraint, distilled_bench_result
     from sinkenv.bench import format_table
-    from sinkenv.distilled import bench_result
     from sinkenv.errors import SlopeFailure
     from sinkenv.io import write_json_atomic
 
@@ -127,7 +126,8 @@ def _bench_distilled(args: argparse.Namespace) -> int:
     results, failed = [], []
     for s in args.slopes:
         try:
-            results.append(bench_result(s, args.entry, args.gravity, args.soil, args.peak_load))
+            results.append(distilled_bench_result(s, args.entry, args.gravity, args.soil,
+                                                  args.peak_load))
         except SlopeFailure as exc:
             failed.append({"slope_deg": s, "entry": args.entry, "soil": args.soil,
                            "gravity": args.gravity, "slope_failed": True, "error": str(exc)})

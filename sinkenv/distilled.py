@@ -645,56 +645,6 @@ def distill(sweeps: Sequence[str | Path], model_class: str = "auto",
     return {"model_class": model_class, "path": str(path), "cross_validation": cv}
 
 
-def bench_result(slope_deg: float, entry: str = "slow", gravity: str | float = "earth",
-                 soil: str = "toyoura", peak_load: float | None = None,
-                 model: DistilledSinkage | None = None):
-    """The bench protocol answered by the distilled model (``sinkenv bench --backend
-    distilled``): the load-sinkage curve at the slow entry's load levels (1 N steps for the
-    fast entry), from the planet's preload to ``peak_load`` (default the planet's bench peak),
-    with the model's 95 % half-width at each level. A slope the campaign saw fail raises
-    :class:`~sinkenv.errors.SlopeFailure`, as the simulated backends do."""
-    import time
-
-    from sinkenv.bench.load_law import bench_increment, bench_preload
-    from sinkenv.bench.simulation import BenchResult, LoadCurve
-    from sinkenv.constants import gravity_value
-    from sinkenv.errors import SlopeFailure
-    from sinkenv.restraint import DEFAULT_WRIST
-
-    t0 = time.perf_counter()
-    model = model if model is not None else load_distilled()
-    g = gravity_value(gravity)
-    pre = bench_preload(g)
-    peak = peak_load_of(g) if peak_load is None else float(peak_load)
-    step = bench_increment(g) if entry == "slow" else 1.0 * g / EARTH_G
-    loads = [pre + step * k for k in range(int((peak - pre) / step + 1e-9) + 1)]
-    if loads[-1] < peak - 1e-9:
-        loads.append(peak)
-    speed = 0.0 if entry == "slow" else 1.0
-    out = [model.sinkage(f, slope_deg, g, speed, soil) for f in loads]
-    if out[-1][2]:
-        raise SlopeFailure(f"slope {slope_deg:g} deg: the campaign's DEM bed kept flowing there "
-                           f"(the distilled model fails from {model.fail_from(soil, entry, g):g} "
-                           "deg)")
-    z = [a for a, _, _ in out]
-    ci = [u for _, u, _ in out]
-    wall = time.perf_counter() - t0
-    return BenchResult(slope_deg=float(slope_deg), entry=entry, gravity=g, backend="distilled",
-                       peak_load_N=float(peak), sinkage_m=z[-1],
-                       curve=LoadCurve(time_s=[0.0] * len(loads), load_N=loads, sinkage_m=z,
-                                       ci_m=ci),
-                       palm_speed_end=0.0, max_limit_violation_rad=0.0, max_limit_violation_m=0.0,
-                       wall_s=wall, sim_time_s=0.0, soil=soil,
-                       extras={"sinkage_ci_mm": 1e3 * ci[-1], "preload_N": pre,
-                               "wrist": DEFAULT_WRIST, "model_class": model.model_class,
-                               "code_version": model.provenance.get("code_version")})
-
-
-def peak_load_of(gravity: float) -> float:
-    """Alias of :func:`peak_load` for callers that shadow the name (an argument ``peak_load``)."""
-    return peak_load(gravity)
-
-
 def campaign_cases(rows: Iterable[dict]) -> list[dict]:
     """The campaign's cases as bench case dicts (the ``sinkenv bench --json`` fields the plots
     and tables read): the ensemble mean curve over beds with its 95 % band, and the sinkage

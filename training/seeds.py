@@ -16,7 +16,6 @@ its evaluation in the JSON) is not trained again: the script resumes.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import shutil
