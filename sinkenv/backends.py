@@ -184,9 +184,8 @@ def distilled_bench_result(slope_deg: float, entry: str = "slow",
     speed = 0.0 if entry == "slow" else 1.0
     out = [model.sinkage(f, slope_deg, g, speed, soil) for f in loads]
     if out[-1][2]:
-        raise SlopeFailure(f"slope {slope_deg:g} deg: the campaign's DEM bed kept flowing there "
-                           f"(the distilled model fails from {model.fail_from(soil, entry, g):g} "
-                           "deg)")
+        raise SlopeFailure(f"the campaign's DEM bed kept flowing there (the distilled model "
+                           f"fails from {model.fail_from(soil, entry, g):g} deg)")
     z = [a for a, _, _ in out]
     ci = [u for _, u, _ in out]
     wall = time.perf_counter() - t0

@@ -284,6 +284,11 @@ class DistilledSinkage:
                     return math.nan, math.nan, True
                 s = self._bounded("slope_deg", slope, sheet.campaign_slopes[0],
                                   sheet.fail_from_deg, "deg")
+                if s > sheet.campaign_slopes[-1]:  # between the last standing and the failure
+                    warnings.warn(f"slope_deg = {slope:g} deg is past the campaign's last "
+                                  f"standing slope {sheet.campaign_slopes[-1]:g} deg (it fails "
+                                  f"from {sheet.fail_from_deg:g}): the value at "
+                                  f"{sheet.campaign_slopes[-1]:g} deg is used", stacklevel=3)
             else:
                 s = self._bounded("slope_deg", slope, sheet.campaign_slopes[0],
                                   sheet.campaign_slopes[-1], "deg")

@@ -139,7 +139,9 @@ def test_auto_keeps_the_class_nearest_both_targets():
 
 def test_slope_failure_comes_from_the_campaign():
     m = fit(campaign(failed_from=35, soils=(("toyoura", (9.81,)),)))
-    assert m.sinkage(66.0, 32.0, soil="toyoura")[2] is False
+    with pytest.warns(UserWarning, match="past the campaign's last standing slope 30 deg"):
+        z32, _, failed = m.sinkage(66.0, 32.0, soil="toyoura")  # standing, not measured
+    assert failed is False and z32 == m.sinkage(66.0, 30.0, soil="toyoura")[0]
     assert m.sinkage(66.0, 33.0, soil="toyoura")[2] is True  # past the midpoint 32.5
     assert m.sinkage(66.0, 40.0, soil="toyoura")[2] is True
 
