@@ -42,6 +42,13 @@ def _numbers(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
 
 
+#: ``sinkenv bench`` options that go to :class:`~sinkenv.bench.DEMSettings` under their own name
+_DEM_FIELDS = ("young_scale", "time_compression", "fill_friction", "fill_rolling_friction",
+               "gravity_scaling")
+#: ``sinkenv bench`` options that set the simulation (None unless given)
+DEM_ONLY_OPTIONS = ("radius_mm", *_DEM_FIELDS, "seeds", "seed", "footprints_mm", "timestep")
+
+
 def _dem_settings(args: argparse.Namespace):
     from dataclasses import replace
 
@@ -51,8 +58,7 @@ def _dem_settings(args: argparse.Namespace):
     kw = {}
     if args.radius_mm is not None:
         kw["radius"] = 1e-3 * args.radius_mm
-    for name in ("young_scale", "time_compression", "fill_friction", "fill_rolling_friction",
-                 "gravity_scaling"):
+    for name in _DEM_FIELDS:
         if getattr(args, name, None) is not None:
             kw[name] = getattr(args, name)
     seeds, seed = getattr(args, "seeds", None), getattr(args, "seed", None)
@@ -66,12 +72,10 @@ def _dem_settings(args: argparse.Namespace):
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from sinkenv.bench import BenchCase, format_table
-    from sinkenv.errors import SlopeFailure
-    from sinkenv.io import write_json_atomic
+    from sinkenv.bench import BenchCase
 
     if args.backend == "distilled":
-        return _bench_distilled(args)
+        return _report_bench(args, _distilled_runs(args), "distilled")
     dem = _dem_settings(args)
     cases = [BenchCase(slope_deg=s, entry=args.entry, gravity=args.gravity, backend=args.backend,
                        soil=args.soil, peak_load=args.peak_load, preload=args.preload,
@@ -81,36 +85,15 @@ def _cmd_bench(args: argparse.Namespace) -> int:
                        else 1e-3 * args.pivot_height_mm,
                        wrist_stiffness=args.wrist_stiffness, wrist=args.wrist)
              for s in args.slopes]
-    results, failed = [], []
-    for c in cases:
-        try:
-            results.append(c.run(progress=not args.quiet))
-        except SlopeFailure as exc:  # reported, not a sinkage
-            failed.append({"slope_deg": c.slope_deg, "entry": c.entry, "soil": c.soil,
-                           "gravity": c.gravity, "slope_failed": True, "error": str(exc)})
-            print(f"slope {c.slope_deg:g} deg: {exc}", file=sys.stderr)
-    print(format_table(results))
-    dicts = [r.as_dict() for r in results]
-    if args.json:
-        from sinkenv.io import provenance
-
-        write_json_atomic(args.json, {"cases": dicts, "failed": failed,
-                                      "provenance": provenance()})
-        print(f"wrote {args.json}")
-    if args.plot:
-        from sinkenv.plots import plot_load_sinkage
-        plot_load_sinkage(dicts, args.plot, title=f"{args.entry} entry, {args.backend} ground, {args.soil}")
-        print(f"wrote {args.plot}")
-    return 0
+    runs = [({"slope_deg": c.slope_deg, "entry": c.entry, "soil": c.soil, "gravity": c.gravity},
+             lambda c=c: c.run(progress=not args.quiet)) for c in cases]
+    return _report_bench(args, runs, f"{args.backend} ground")
 
 
-def _bench_distilled(args: argparse.Namespace) -> int:
+def _distilled_runs(args: argparse.Namespace) -> list:
     """``sinkenv bench --backend distilled``: the bench protocol answered by the distilled
     model (no simulation; the DEM options do not apply and are refused)."""
     from sinkenv.backends import check_backend_restraint, distilled_bench_result
-    from sinkenv.bench import format_table
-    from sinkenv.errors import SlopeFailure
-    from sinkenv.io import write_json_atomic
 
     dem_only = [f"--{k.replace('_', '-')}" for k in DEM_ONLY_OPTIONS
                 if getattr(args, k, None) is not None]
@@ -123,15 +106,25 @@ def _bench_distilled(args: argparse.Namespace) -> int:
     check_backend_restraint("distilled", args.mount, args.wrist,
                             None if args.pivot_height_mm is None else 1e-3 * args.pivot_height_mm,
                             args.wrist_stiffness)
+    return [({"slope_deg": s, "entry": args.entry, "soil": args.soil, "gravity": args.gravity},
+             lambda s=s: distilled_bench_result(s, args.entry, args.gravity, args.soil,
+                                                args.peak_load)) for s in args.slopes]
+
+
+def _report_bench(args: argparse.Namespace, runs: list, ground: str) -> int:
+    """Run each ``(case fields, run)`` of ``sinkenv bench``; print the table, write the JSON
+    and the plot. A slope failure is reported (stderr, the JSON's ``failed``), not a sinkage."""
+    from sinkenv.bench import format_table
+    from sinkenv.errors import SlopeFailure
+    from sinkenv.io import write_json_atomic
+
     results, failed = [], []
-    for s in args.slopes:
+    for fields, run in runs:
         try:
-            results.append(distilled_bench_result(s, args.entry, args.gravity, args.soil,
-                                                  args.peak_load))
+            results.append(run())
         except SlopeFailure as exc:
-            failed.append({"slope_deg": s, "entry": args.entry, "soil": args.soil,
-                           "gravity": args.gravity, "slope_failed": True, "error": str(exc)})
-            print(f"slope {s:g} deg: {exc}", file=sys.stderr)
+            failed.append({**fields, "slope_failed": True, "error": str(exc)})
+            print(f"slope {fields['slope_deg']:g} deg: {exc}", file=sys.stderr)
     print(format_table(results))
     dicts = [r.as_dict() for r in results]
     if args.json:
@@ -142,15 +135,9 @@ def _bench_distilled(args: argparse.Namespace) -> int:
         print(f"wrote {args.json}")
     if args.plot:
         from sinkenv.plots import plot_load_sinkage
-        plot_load_sinkage(dicts, args.plot, title=f"{args.entry} entry, distilled, {args.soil}")
+        plot_load_sinkage(dicts, args.plot, title=f"{args.entry} entry, {ground}, {args.soil}")
         print(f"wrote {args.plot}")
     return 0
-
-
-#: ``sinkenv bench`` options that set the simulation (None unless given)
-DEM_ONLY_OPTIONS = ("radius_mm", "young_scale", "gravity_scaling", "time_compression", "seeds",
-                    "seed", "footprints_mm", "fill_friction", "fill_rolling_friction",
-                    "timestep")
 
 
 def _cmd_chart(args: argparse.Namespace) -> int:

@@ -326,7 +326,7 @@ class DistilledSinkage:
                 if not gs[0] - 1e-9 <= g <= gs[-1] + 1e-9:
                     raise ValueError(f"{n['gravity']} {g:g} m/s^2 is outside the distilled "
                                      f"model's gravities [{gs[0]:g}, {gs[-1]:g}] m/s^2 for {soil}")
-                sheet = self._by[(soil, entry, min(gs, key=lambda x: abs(x - g)))]
+                sheet = self._nearest_sheet(soil, entry, g)
                 top = sheet.fail_from_deg if sheet.fail_from_deg is not None else sheet.slopes[-1]
                 if slope_range[0] < sheet.slopes[0] - 1e-9 or (
                         sheet.fail_from_deg is None and slope_range[1] > top + 1e-9):
@@ -344,11 +344,15 @@ class DistilledSinkage:
     def fail_from(self, soil: str, entry: str, gravity: float) -> float | None:
         """The slope (deg) from which the model calls a slope failure at ``gravity`` (the
         nearest campaign gravity's sheet), or None where the campaign saw none."""
-        gs = self._gs.get((soil, entry), [])
-        if not gs:
+        if (soil, entry) not in self._gs:
             return None
-        g = min(gs, key=lambda x: abs(math.log(x) - math.log(gravity)))
-        return self._by[(soil, entry, g)].fail_from_deg
+        return self._nearest_sheet(soil, entry, gravity).fail_from_deg
+
+    def _nearest_sheet(self, soil: str, entry: str, gravity: float) -> _Sheet:
+        """The sheet of the campaign gravity nearest ``gravity`` in log g (the scale the model
+        interpolates gravity on)."""
+        g = min(self._gs[(soil, entry)], key=lambda x: abs(math.log(x) - math.log(gravity)))
+        return self._by[(soil, entry, g)]
 
     # -- storage ------------------------------------------------------------------------------
     def save(self, path: str | Path) -> Path:
@@ -524,10 +528,10 @@ def leave_one_slope_out(curves: list[EnsembleCurve], model_class: str = "table",
     slope, its ``e`` measured on what that model was given). ``noise_floor_percent`` is the
     mean miss a perfect model would have, from the held-out means' own noise (E|N(0, SE)| =
     0.8 SE, SE their CI over t): a mean miss near it is as good as the campaign can tell."""
-    groups = _groups(curves)
-    by_group = {k: _group_misses(v, model_class, f_range) for k, v in groups.items()}
     from sinkenv.stats import t_factor
 
+    groups = _groups(curves)
+    by_group = {k: _group_misses(v, model_class, f_range) for k, v in groups.items()}
     report, misses, floor = [], [], []
     covered = total = 0
     for k, (_, per) in by_group.items():

@@ -243,34 +243,40 @@ def test_distill_refuses_tables_of_two_code_versions_and_a_missing_model_names_t
         load_distilled(tmp_path / "none.json")
 
 
-def test_the_env_steps_on_the_distilled_backend_and_reports_its_uncertainty(tmp_path, monkeypatch):
+@pytest.fixture
+def model_on_disk(tmp_path, monkeypatch):
+    """A model distilled from :func:`_sweep_csv`'s table, where the package looks for its
+    fitted model; the footstep backends' cache cleared around it."""
     import sinkenv.backends as backends
     import sinkenv.distilled as distilled
-    from sinkenv.envs.gripper_sinkage import GripperSinkageEnv
 
     model = tmp_path / "distilled.json"
     distilled.distill([_sweep_csv(tmp_path / "campaign.csv")], out=model)
     monkeypatch.setattr(distilled, "distilled_path", lambda: model)
     backends._footstep_model.cache_clear()
-    try:
-        env = GripperSinkageEnv(backend="distilled", soil="toyoura", gravity="earth",
-                                slope_range=(0, 30), load_jitter=0.0, step_speed_range=(0, 0))
-        env.reset(seed=0)
-        _, _, _, _, info = env.step(env.action_for(0, 10.0, 0.0))
-        assert info["backend"] == "distilled" and not info["failed"]
-        assert 0.0 < info["sinkage_uncertainty_mm"] < 0.5 * info["sinkage_mm"]
-        # a use that would leave the campaign is refused when the env is made, naming why
-        kw = dict(backend="distilled", soil="toyoura", gravity="earth", slope_range=(0, 30),
-                  step_speed_range=(0, 0))
-        for bad, match in (({"step_speed_range": (0, 1)}, r"step_speed_range must be \(0, 0\)"),
-                           ({"slope_range": (0, 40)}, r"slope_range must lie within .* \[0, 35\]"),
-                           ({"soil": "random"}, "soil must be one of the distilled model's"),
-                           ({"gravity": "moon"}, "gravity 1.62 m/s\\^2 is outside"),
-                           ({"load_jitter": 0.5, "robot_mass": 40.0}, "the foot load .* is outside")):
-            with pytest.raises(ValueError, match=match):
-                GripperSinkageEnv(**{**kw, **bad})
-    finally:
-        backends._footstep_model.cache_clear()
+    yield model
+    backends._footstep_model.cache_clear()
+
+
+def test_the_env_steps_on_the_distilled_backend_and_reports_its_uncertainty(model_on_disk):
+    from sinkenv.envs.gripper_sinkage import GripperSinkageEnv
+
+    env = GripperSinkageEnv(backend="distilled", soil="toyoura", gravity="earth",
+                            slope_range=(0, 30), load_jitter=0.0, step_speed_range=(0, 0))
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(env.action_for(0, 10.0, 0.0))
+    assert info["backend"] == "distilled" and not info["failed"]
+    assert 0.0 < info["sinkage_uncertainty_mm"] < 0.5 * info["sinkage_mm"]
+    # a use that would leave the campaign is refused when the env is made, naming why
+    kw = dict(backend="distilled", soil="toyoura", gravity="earth", slope_range=(0, 30),
+              step_speed_range=(0, 0))
+    for bad, match in (({"step_speed_range": (0, 1)}, r"step_speed_range must be \(0, 0\)"),
+                       ({"slope_range": (0, 40)}, r"slope_range must lie within .* \[0, 35\]"),
+                       ({"soil": "random"}, "soil must be one of the distilled model's"),
+                       ({"gravity": "moon"}, "gravity 1.62 m/s\\^2 is outside"),
+                       ({"load_jitter": 0.5, "robot_mass": 40.0}, "the foot load .* is outside")):
+        with pytest.raises(ValueError, match=match):
+            GripperSinkageEnv(**{**kw, **bad})
 
 
 def test_bekker_fits_a_campaign_table_with_no_bench_point(tmp_path):
@@ -322,13 +328,10 @@ def test_campaign_cases_read_each_case_at_the_bench_peak_with_its_ci_over_beds(t
     assert c["curve"]["load_N"][0] == pytest.approx(5.0) and c["curve"]["load_N"][-1] == pytest.approx(99.0)
 
 
-def test_sinkenv_bench_answers_every_slope_from_the_distilled_model(tmp_path, monkeypatch, capsys):
-    import sinkenv.distilled as distilled
+def test_sinkenv_bench_answers_every_slope_from_the_distilled_model(model_on_disk, tmp_path,
+                                                                     capsys):
     from sinkenv.cli import main
 
-    model = tmp_path / "distilled.json"
-    distilled.distill([_sweep_csv(tmp_path / "campaign.csv")], out=model)
-    monkeypatch.setattr(distilled, "distilled_path", lambda: model)
     out = tmp_path / "bench.json"
     assert main(["bench", "--backend", "distilled", "--slopes", "0,10,20,30", "--entry", "slow",
                  "--json", str(out), "--quiet"]) == 0
@@ -346,26 +349,17 @@ def test_sinkenv_bench_answers_every_slope_from_the_distilled_model(tmp_path, mo
     assert "distilled backend answers for the bench as built" in capsys.readouterr().err
 
 
-def test_both_env_checkers_pass_on_the_distilled_backend(tmp_path, monkeypatch):
+def test_both_env_checkers_pass_on_the_distilled_backend(model_on_disk):
     import warnings
 
     from gymnasium.utils.env_checker import check_env
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-    import sinkenv.backends as backends
-    import sinkenv.distilled as distilled
     from sinkenv.envs.gripper_sinkage import GripperSinkageEnv
 
-    model = tmp_path / "distilled.json"
-    distilled.distill([_sweep_csv(tmp_path / "campaign.csv")], out=model)
-    monkeypatch.setattr(distilled, "distilled_path", lambda: model)
-    backends._footstep_model.cache_clear()
-    try:
-        env = GripperSinkageEnv(backend="distilled", soil="toyoura", gravity="earth",
-                                slope_range=(0, 35), step_speed_range=(0, 0))
-        with warnings.catch_warnings():
-            warnings.simplefilter("error")  # a checker's warning fails the test
-            check_env(env, skip_render_check=True)  # step determinism: info included
-            sb3_check_env(env, warn=True)
-    finally:
-        backends._footstep_model.cache_clear()
+    env = GripperSinkageEnv(backend="distilled", soil="toyoura", gravity="earth",
+                            slope_range=(0, 35), step_speed_range=(0, 0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a checker's warning fails the test
+        check_env(env, skip_render_check=True)  # step determinism: info included
+        sb3_check_env(env, warn=True)
