@@ -368,8 +368,41 @@ def depths_at(face_z, force, forces=FORCES_N, contact=CONTACT_N) -> list[float |
     return out
 
 
-def summarize(runs: dict[str, dict], seeds) -> dict:
-    """Per code: mean depth and 95 % CI over seeds at each force; packing; wall time."""
+def contact_height(face_z, force, strike_z: float, contact=CONTACT_N) -> float | None:
+    """Height (m) of the disc's face above the strike level where the smoothed force first
+    reached ``contact`` N: where the bed's surface stands for the disc (the depths' zero)."""
+    z = np.asarray(face_z, dtype=float)
+    hit = np.flatnonzero(np.maximum.accumulate(smoothed(z, force)) >= contact)
+    return float(z[hit[0]] - strike_z) if hit.size else None
+
+
+def difference_ci(a, b, level: float = 0.95) -> tuple[float, float, int | None]:
+    """(mean(a) - mean(b), its ``level`` half-width by Welch's t, and the number of seeds per
+    code with which that half-width would fall to 10 % of mean(b) at the same scatter, None
+    where it already does). Welch, because the two codes' scatter differ."""
+    from scipy import stats as st
+
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    a, b = a[np.isfinite(a)], b[np.isfinite(b)]
+    if a.size < 2 or b.size < 2:
+        return float(a.mean() - b.mean()) if a.size and b.size else math.nan, math.nan, None
+    va, vb = a.var(ddof=1) / a.size, b.var(ddof=1) / b.size
+    se = math.sqrt(va + vb)
+    dof = (va + vb) ** 2 / (va ** 2 / (a.size - 1) + vb ** 2 / (b.size - 1)) if se > 0 else 1.0
+    half = float(st.t.ppf(0.5 + level / 2, dof) * se)
+    target = 0.10 * abs(float(b.mean()))
+    need = None
+    if half > target:
+        pooled = (a.var(ddof=1) + b.var(ddof=1))  # the variance of a difference of one seed each
+        need = next((n for n in range(2, 10_000)
+                     if st.t.ppf(0.5 + level / 2, 2 * n - 2) * math.sqrt(pooled / n) <= target),
+                    None)
+    return float(a.mean() - b.mean()), half, need
+
+
+def summarize(runs: dict[str, dict], seeds, strike_z: float = 0.100) -> dict:
+    """Per code: mean depth and 95 % CI over seeds at each force, and each seed's depths;
+    packing; the 5 N contact's height above the strike level; wall time."""
     from sinkenv.stats import mean_ci
 
     out = {}
@@ -386,7 +419,11 @@ def summarize(runs: dict[str, dict], seeds) -> dict:
             means.append(1e3 * m)
             cis.append(1e3 * c if ok.size > 1 else None)
         pk = mean_ci([r["packing"] for r in got])
-        out[code] = {"depth_mm": means, "depth_ci_mm": cis,
+        h = [contact_height(r["face_z_m"], r["force_N"], strike_z) for r in got]
+        h = [1e3 * v for v in h if v is not None]
+        hm, hc = mean_ci(h) if h else (math.nan, math.nan)
+        out[code] = {"depth_mm": means, "depth_ci_mm": cis, "depths_mm": (1e3 * d).tolist(),
+                     "contact_height_mm": hm, "contact_height_ci_mm": hc if len(h) > 1 else None,
                      "packing": pk[0], "packing_ci": pk[1] if len(got) > 1 else None,
                      "packings": [r["packing"] for r in got],
                      "n_particles": [r["n_particles"] for r in got],
@@ -411,6 +448,15 @@ def report(summary: dict, variant: str, mode: str) -> dict:
             None if not (math.isfinite(a) and math.isfinite(b)) or b == 0 else 100 * (a - b) / b
             for a, b in zip(s["depth_mm"], g["depth_mm"])]
         out["packing_difference_pct"] = 100 * (s["packing"] - g["packing"]) / g["packing"]
+        diffs = [difference_ci(a, b) for a, b in zip(np.array(s["depths_mm"]).T,
+                                                     np.array(g["depths_mm"]).T)]
+        out["depth_difference_mm"] = [d for d, _, _ in diffs]
+        out["depth_difference_ci_mm"] = [c for _, c, _ in diffs]
+        # seeds a code that would make the difference's CI at most 10 % of LIGGGHTS' depth
+        out["seeds_to_resolve_10pct"] = [n for _, _, n in diffs]
+        for code, part in (("sinkenv", s), ("liggghts", g)):
+            out[f"{code}_contact_height_mm"] = part["contact_height_mm"]
+            out[f"{code}_contact_height_ci_mm"] = part["contact_height_ci_mm"]
     return out
 
 
@@ -420,15 +466,21 @@ def print_table(rep: dict) -> None:
             return "-"
         return f"{m:6.2f}" + (f" +- {c:4.2f}" if c is not None else "")
     print(f"disc punch, variant {rep['variant']} ({rep['mode']}), seeds {rep['seeds']}")
-    print(f"{'force N':>8} | {'sinkenv depth mm':>18} | {'LIGGGHTS depth mm':>18} | diff %")
+    print(f"{'force N':>8} | {'sinkenv depth mm':>18} | {'LIGGGHTS depth mm':>18} | diff % | "
+          f"diff mm +- 95 % CI | seeds for +-10 %")
     for k, f in enumerate(rep["forces_N"]):
         s = (rep["sinkenv_depth_mm"] or [None] * 8)[k]
         sc = (rep["sinkenv_depth_ci_mm"] or [None] * 8)[k]
         g = (rep["liggghts_depth_mm"] or [None] * 8)[k]
         gc = (rep["liggghts_depth_ci_mm"] or [None] * 8)[k]
         d = (rep.get("depth_difference_pct") or [None] * 8)[k]
+        dm = (rep.get("depth_difference_mm") or [None] * 8)[k]
+        dc = (rep.get("depth_difference_ci_mm") or [None] * 8)[k]
+        need = (rep.get("seeds_to_resolve_10pct") or [None] * 8)[k]
+        diff_mm = "-" if dm is None or not math.isfinite(dc) else f"{dm:+.2f} +- {dc:.2f}"
         print(f"{f:8.0f} | {fmt(s, sc):>18} | {fmt(g, gc):>18} | "
-              + ("-" if d is None else f"{d:+.1f}"))
+              + ("-" if d is None else f"{d:+6.1f}") + f" | {diff_mm:>18} | "
+              + ("resolved" if need is None and dm is not None else str(need)))
     for code in ("sinkenv", "liggghts"):
         if rep[f"{code}_packing"] is not None:
             ci = rep[f"{code}_packing_ci"]
@@ -437,6 +489,9 @@ def print_table(rep: dict) -> None:
                   + f", {rep[f'{code}_n_particles']} grains, wall {rep[f'{code}_wall_s']:.0f} s a run")
     if "packing_difference_pct" in rep:
         print(f"packing difference {rep['packing_difference_pct']:+.2f} %")
+        print("the 5 N contact (the depths' zero), face above the strike level: "
+              + ", ".join(f"{c} {fmt(rep[f'{c}_contact_height_mm'], rep[f'{c}_contact_height_ci_mm'])} mm"
+                          for c in ("sinkenv", "liggghts")))
 
 
 def plot(runs: dict, seeds, rep: dict, path: str, scene: Scene) -> None:
@@ -567,7 +622,7 @@ def main(argv=None) -> int:
                      if k.startswith("matched/liggghts/")})
     modes = sorted({r.get("mode", "?") for k, r in runs.items()
                     if int(k.rsplit("/", 1)[1]) in seeds})
-    rep = report(summarize(runs, seeds), args.variant, "; ".join(modes) or mode)
+    rep = report(summarize(runs, seeds, scene.strike_z), args.variant, "; ".join(modes) or mode)
     rep["scene"] = asdict(scene)
     print_table(rep)
     if args.json:
