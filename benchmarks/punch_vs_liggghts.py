@@ -1,7 +1,7 @@
 """One scene in sinkenv and in LIGGGHTS 3.8: a rigid disc punched into a bed of spheres.
 
     python benchmarks/punch_vs_liggghts.py [--json PATH] [--plot PATH] [--seeds 0,1,2]
-        [--codes sinkenv,liggghts] [--variant matched|defaults|crossbed|springcaps] [--side-by-side]
+        [--codes sinkenv,liggghts] [--variant matched|defaults|totalcaps|crossbed] [--side-by-side]
         [--small] [--results PATH] [--report-only]
 
 The scene (issue 23; the recipe a LIGGGHTS user writes for the bench's sandbox):
@@ -22,14 +22,16 @@ and written to LIGGGHTS' data file at full precision), so the two beds differ on
 each code does with them. Each code runs the whole recipe itself.
 
 Laws: sinkenv clips the normal force at zero (no pull while the dashpot would pull), and by
-default recalibrates the damping for it so that a binary impact restores e. ``--variant
-matched`` (the default) runs LIGGGHTS with ``limitForce on`` (the same clip) and sinkenv
-with LIGGGHTS' damping law (``restitution_model="edem"``); ``--variant defaults`` runs each
-code as it comes (LIGGGHTS ``limitForce off``, sinkenv's calibrated damping). Differences
-left in the matched variant: sinkenv caps the sticking tangential force and the whole
-rolling torque (spring and dashpot) at their Coulomb limits, LIGGGHTS the springs only
-(``--variant springcaps`` runs sinkenv LIGGGHTS' way); and with no option in either code to
-remove them: sinkenv projects the rolling history onto the
+default recalibrates the damping for it so that a binary impact restores e; it caps the
+sticking tangential force and the whole rolling torque (spring and dashpot) at their Coulomb
+limits, where LIGGGHTS caps the springs only. ``--variant matched`` (the default) matches
+every law an option of either code reaches: LIGGGHTS with ``limitForce on`` (the same clip),
+sinkenv with LIGGGHTS' damping law (``restitution_model="edem"``) and LIGGGHTS' caps (the
+springs capped, the dashpots on top while sticking: ``friction_caps="spring"``).
+``--variant totalcaps`` runs sinkenv with its own caps (``friction_caps="total"``) against the
+matched LIGGGHTS runs: what that one law moves. ``--variant defaults`` runs each code as it
+comes (LIGGGHTS ``limitForce off``; sinkenv's calibrated damping and its own caps). Left, with
+no option in either code to remove them: sinkenv projects the rolling history onto the
 tangent plane every step; at walls sinkenv takes w_i for the rolling velocity, LIGGGHTS
 w_i (R - dn/2) / (R - dn); sinkenv integrates by symplectic Euler, LIGGGHTS by velocity
 Verlet; the disc is an analytic cylinder in sinkenv and a triangle mesh (96 sides) in
@@ -46,10 +48,10 @@ written to ``--results`` at once (atomically), so an interrupted comparison resu
 ``--threads`` / ``--nprocs``. Wall times compare only within one of these modes.
 ``--variant crossbed`` runs sinkenv's punch (matched laws) on LIGGGHTS' own bed of each
 seed (saved by the matched runs under ``cache/punch_beds``) and compares it with LIGGGHTS'
-punch of that bed: the difference left is the punch's, the rest was the beds'.
-``--variant springcaps`` runs sinkenv with LIGGGHTS' friction caps (the springs capped, the
-dashpots on top while sticking: ``DEMEngine(friction_caps="spring")``) against the matched
-LIGGGHTS runs: what the one law difference left in the matched variant moves.
+punch of that bed: the difference left is the punch's, the rest was the beds'. (Until
+2026-12-21 ``matched`` left sinkenv's own caps in and ``springcaps`` named today's matched
+sinkenv; the runs file was renamed to match: ``totalcaps`` is the old ``matched`` sinkenv,
+``crossbed_totalcaps`` the one crossbed run made with it.)
 ``--small`` is a scaled scene (3 000 spheres in a 150 x 110 mm box, 40 mm disc, 1.5 s of
 punch) that runs in about a minute: a check that the script works, not a comparison.
 """
@@ -78,9 +80,9 @@ SMOOTH_M = 0.5e-3
 RESULTS = HERE / "results" / "punch_vs_liggghts_runs.json"
 #: LIGGGHTS' beds after the second settling (git-ignored), for the ``crossbed`` variant
 BEDS = HERE.parent / "cache" / "punch_beds"
-VARIANTS = ("matched", "defaults", "crossbed", "springcaps")
+VARIANTS = ("matched", "defaults", "totalcaps", "crossbed")
 #: variants that run sinkenv only and compare it with the matched LIGGGHTS runs
-SINKENV_ONLY = ("crossbed", "springcaps")
+SINKENV_ONLY = ("totalcaps", "crossbed")
 
 
 @dataclass(frozen=True)
@@ -148,7 +150,9 @@ def core_packing(pos: np.ndarray, radius: np.ndarray, scene: Scene) -> float:
 
 
 def _sinkenv_engine(scene: Scene, pos, rad, variant: str, vel=None):
-    """sinkenv's engine for the variant's laws (``springcaps``: LIGGGHTS' friction caps)."""
+    """sinkenv's engine for the variant's laws: LIGGGHTS' damping law and friction caps where
+    they are matched, sinkenv's own caps in ``totalcaps`` and ``defaults``, sinkenv's own
+    damping in ``defaults``."""
     from sinkenv.dem import DEMEngine, Material
 
     mat = Material(density=scene.density, young=scene.young, poisson=scene.poisson,
@@ -157,7 +161,7 @@ def _sinkenv_engine(scene: Scene, pos, rad, variant: str, vel=None):
     return DEMEngine(pos, rad, mat, box=scene.box, vel=vel, dt=scene.dt, skin=scene.skin,
                      rolling_damping=scene.rolling_damping,
                      restitution_model="calibrated" if variant == "defaults" else "edem",
-                     friction_caps="spring" if variant == "springcaps" else "total")
+                     friction_caps="spring" if variant in ("matched", "crossbed") else "total")
 
 
 def _sinkenv_punch(scene: Scene, eng, seed: int) -> tuple[list, list, float]:
@@ -215,7 +219,7 @@ def run_sinkenv_on_liggghts_bed(scene: Scene, seed: int, small: bool) -> dict:
     what is left of the difference once both punch the same grains is the punch's own
     (laws, integration, analytic against mesh disc), the rest was the beds'."""
     bed = np.load(_liggghts_bed_path(seed, small))
-    eng = _sinkenv_engine(scene, bed["pos"], bed["radius"], "matched")
+    eng = _sinkenv_engine(scene, bed["pos"], bed["radius"], "crossbed")
     packing = core_packing(eng.pos, eng.radius, scene)
     face, force, t_punch = _sinkenv_punch(scene, eng, seed)
     return {"face_z_m": face, "force_N": force, "packing": packing, "n_particles": eng.n, "wall_s": t_punch, "bed_wall_s": 0.0, "punch_wall_s": t_punch,
