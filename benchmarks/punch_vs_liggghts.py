@@ -432,6 +432,10 @@ def summarize(runs: dict[str, dict], seeds, strike_z: float = 0.100) -> dict:
                      "packings": [r["packing"] for r in got],
                      "n_particles": [r["n_particles"] for r in got],
                      "wall_s": float(np.mean([r["wall_s"] for r in got])),
+                     # each run's seconds with how it ran: only runs of one mode compare
+                     "wall_runs": [{"seed": sd, "wall_s": r["wall_s"], "mode": r.get("mode", "?")}
+                                   for sd, r in zip([s for s in seeds if f"{code}/{s}" in runs],
+                                                    got)],
                      "seeds": [s for s in seeds if f"{code}/{s}" in runs]}
     return out
 
@@ -444,6 +448,7 @@ def report(summary: dict, variant: str, mode: str) -> dict:
            "sinkenv_packing": s.get("packing"), "sinkenv_packing_ci": s.get("packing_ci"),
            "liggghts_packing": g.get("packing"), "liggghts_packing_ci": g.get("packing_ci"),
            "sinkenv_wall_s": s.get("wall_s"), "liggghts_wall_s": g.get("wall_s"),
+           "sinkenv_wall_runs": s.get("wall_runs"), "liggghts_wall_runs": g.get("wall_runs"),
            "sinkenv_n_particles": s.get("n_particles"),
            "liggghts_n_particles": g.get("n_particles"),
            "seeds": sorted(set(s.get("seeds", [])) | set(g.get("seeds", [])))}

@@ -19,6 +19,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import re
 from pathlib import Path
 
 from sinkenv.constants import gravity_value
@@ -169,7 +170,7 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
         lines.append(f"| {k[0]} | {k[1]} | {k[2]} | {k[3]} | {k[4]:g} | {peak} | {counts} | {mean} |")
     lines += ["", "## Slope failures", ""]
     def runout(r: dict) -> str:
-        x = r.get("runout_diameters")
+        x = r.get("runout_diameters") or runout_from_message(r.get("message") or "")
         return f"{float(x):.2f}" if x else "-"
 
     lines += [f"- `{r['key']}`: surface run-out {runout(r)} diameters; {r.get('message') or ''}"
@@ -193,3 +194,14 @@ def write_datasheet(rows: list[dict], path: Path, planned: list[dict] | None = N
     out = datasheet_path(path)
     write_bytes_atomic(out, datasheet(rows, path, commit or git_commit(), planned).encode())
     return out
+
+
+_RUNOUT = re.compile(r"run-out ([0-9.]+(?:[eE][+-]?[0-9]+)?) particle diameters")
+
+
+def runout_from_message(message: str) -> float | None:
+    """The surface run-out (particle diameters) a slope failure's message states
+    (:func:`sinkenv.slope_verdict.slope_failure` writes it there), or None. A failed case
+    returns no result, so its run-out reaches the table through the message."""
+    m = _RUNOUT.search(message)
+    return float(m.group(1)) if m else None

@@ -32,8 +32,8 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from sinkenv.campaign_table import (COLUMNS, check_one_version, read_results, write_datasheet,
-                                    write_results)
+from sinkenv.campaign_table import (COLUMNS, check_one_version, read_results, runout_from_message,
+                                    write_datasheet, write_results)
 from sinkenv.io import code_version, git_commit
 
 
@@ -158,6 +158,7 @@ def run_case(case: SweepCase) -> dict:
                                    "sinkage_mm": [1e3 * z for z in r.curve.sinkage_m]})
     except SlopeFailure as exc:
         row["status"], row["message"] = "slope_failure", str(exc)
+        row["runout_diameters"] = _num(runout_from_message(str(exc)))
     except Exception as exc:  # noqa: BLE001  (recorded; the sweep goes on)
         row["status"], row["message"] = "error", f"{type(exc).__name__}: {exc}"
     row["wall_s"] = repr(time.perf_counter() - t0)

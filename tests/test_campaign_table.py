@@ -53,3 +53,12 @@ def test_the_dem_scope_hashes_the_physics_and_leaves_out_the_env_and_cheap_model
 def test_an_unknown_scope_is_refused_by_name():
     with pytest.raises(ValueError, match="scope must be one of"):
         code_version("physics")
+
+
+def test_a_slope_failures_run_out_is_read_from_its_message():
+    from sinkenv.campaign_table import runout_from_message
+
+    msg = ("SlopeFailure: its surface still flows at the end of the rest (205 mm/s; run-out "
+           "16.4 particle diameters)")
+    assert runout_from_message(msg) == 16.4
+    assert runout_from_message("OverlapError: a grain reached 0.3 R") is None
