@@ -469,6 +469,46 @@ def report(summary: dict, variant: str, mode: str) -> dict:
     return out
 
 
+def versus(done: dict, variant: str, other: str, seeds) -> dict:
+    """Each code's runs of ``variant`` against the same code's runs of ``other`` on the seeds
+    both have: what the variant's change of that code's laws moves. A variant that runs
+    sinkenv only has the matched LIGGGHTS runs as its LIGGGHTS side."""
+    def side(v: str, code: str) -> str:
+        return "matched" if code == "liggghts" and v in SINKENV_ONLY else v
+
+    out = {}
+    for code in ("sinkenv", "liggghts"):
+        a, b = side(variant, code), side(other, code)
+        both = [s for s in seeds if f"{a}/{code}/{s}" in done and f"{b}/{code}/{s}" in done]
+        if a == b or not both:
+            continue
+        depth = lambda v: np.array([[np.nan if x is None else 1e3 * x for x in depths_at(  # noqa: E731
+            done[f"{v}/{code}/{s}"]["face_z_m"], done[f"{v}/{code}/{s}"]["force_N"])]
+            for s in both])
+        da, db = depth(a), depth(b)
+        pa = np.mean([done[f"{a}/{code}/{s}"]["packing"] for s in both])
+        pb = np.mean([done[f"{b}/{code}/{s}"]["packing"] for s in both])
+        diffs = [difference_ci(x, y) for x, y in zip(da.T, db.T)]
+        out[code] = {"variant": a, "against": b, "seeds": both,
+                     "depth_mm": np.nanmean(da, axis=0).tolist(),
+                     "against_depth_mm": np.nanmean(db, axis=0).tolist(),
+                     "difference_mm": [d for d, _, _ in diffs],
+                     "difference_ci_mm": [c for _, c, _ in diffs],
+                     "packing_difference_pct": 100 * (pa - pb) / pb}
+    return out
+
+
+def print_versus(vs: dict) -> None:
+    for code, r in vs.items():
+        print(f"{code}: {r['variant']} against {r['against']}, seeds {r['seeds']}, packing "
+              f"{r['packing_difference_pct']:+.2f} %")
+        for k, f in enumerate(FORCES_N):
+            d, c, b = r["difference_mm"][k], r["difference_ci_mm"][k], r["against_depth_mm"][k]
+            ci = f" +- {c:.2f}" if math.isfinite(c) else ""
+            print(f"{f:8.0f} N | {r['depth_mm'][k]:6.2f} against {b:6.2f} mm | "
+                  f"{100 * d / b:+6.1f} % | {d:+.2f}{ci} mm")
+
+
 def print_table(rep: dict) -> None:
     def fmt(m, c):
         if m is None or not math.isfinite(m):
@@ -486,10 +526,11 @@ def print_table(rep: dict) -> None:
         dm = (rep.get("depth_difference_mm") or [None] * 8)[k]
         dc = (rep.get("depth_difference_ci_mm") or [None] * 8)[k]
         need = (rep.get("seeds_to_resolve_10pct") or [None] * 8)[k]
-        diff_mm = "-" if dm is None or not math.isfinite(dc) else f"{dm:+.2f} +- {dc:.2f}"
+        has_ci = dm is not None and dc is not None and math.isfinite(dc)  # 2 seeds a code
+        diff_mm = f"{dm:+.2f} +- {dc:.2f}" if has_ci else "-"
         print(f"{f:8.0f} | {fmt(s, sc):>18} | {fmt(g, gc):>18} | "
               + ("-" if d is None else f"{d:+6.1f}") + f" | {diff_mm:>18} | "
-              + ("resolved" if need is None and dm is not None else str(need)))
+              + (("resolved" if need is None else str(need)) if has_ci else "-"))
     for code in ("sinkenv", "liggghts"):
         if rep[f"{code}_packing"] is not None:
             ci = rep[f"{code}_packing_ci"]
@@ -558,6 +599,8 @@ def main(argv=None) -> int:
     p.add_argument("--report-only", action="store_true")
     p.add_argument("--json", default=None)
     p.add_argument("--plot", default=None)
+    p.add_argument("--against", choices=VARIANTS, default=None,
+                   help="also compare each code's runs with its runs of this variant")
     p.add_argument("--worker", default=None, help=argparse.SUPPRESS)
     p.add_argument("--worker-out", default=None, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
@@ -634,6 +677,9 @@ def main(argv=None) -> int:
     rep = report(summarize(runs, seeds, scene.strike_z), args.variant, "; ".join(modes) or mode)
     rep["scene"] = asdict(scene)
     print_table(rep)
+    if args.against:
+        rep["versus"] = versus(done, args.variant, args.against, seeds)
+        print_versus(rep["versus"])
     if args.json:
         from sinkenv.io import write_json_atomic
         write_json_atomic(args.json, rep)

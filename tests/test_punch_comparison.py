@@ -63,3 +63,18 @@ def test_the_seeds_needed_to_resolve_10_percent_are_the_fewest_that_do(punch):
     half = lambda k: stats.t.ppf(0.975, 2 * k - 2) * math.sqrt(var / k)  # noqa: E731
     target = 0.1 * np.mean(b)
     assert n > 6 and half(n) <= target < half(n - 1)
+
+
+def test_versus_compares_each_code_with_its_own_runs_of_the_other_variant(punch):
+    def run(k):
+        z, f = _linear_run(k, n=20_000)                        # to 136 N and more
+        return {"face_z_m": z.tolist(), "force_N": f.tolist(), "packing": 0.56}
+    done = {f"defaults/sinkenv/{s}": run(10.0) for s in (0, 1)}      # stiffer: shallower
+    done |= {f"totalcaps/sinkenv/{s}": run(8.0) for s in (0, 1)}
+    done |= {"defaults/liggghts/0": run(10.0), "matched/liggghts/0": run(10.0)}
+    vs = punch.versus(done, "defaults", "totalcaps", seeds=[0, 1])
+    assert vs["sinkenv"]["against"] == "totalcaps" and vs["sinkenv"]["seeds"] == [0, 1]
+    assert all(d < 0 for d in vs["sinkenv"]["difference_mm"][1:])
+    # totalcaps runs sinkenv only: its LIGGGHTS side is the matched runs
+    assert vs["liggghts"]["against"] == "matched"
+    assert vs["liggghts"]["difference_mm"] == pytest.approx([0.0] * 8, abs=1e-9)
