@@ -482,9 +482,11 @@ def versus(done: dict, variant: str, other: str, seeds) -> dict:
         both = [s for s in seeds if f"{a}/{code}/{s}" in done and f"{b}/{code}/{s}" in done]
         if a == b or not both:
             continue
-        depth = lambda v: np.array([[np.nan if x is None else 1e3 * x for x in depths_at(  # noqa: E731
-            done[f"{v}/{code}/{s}"]["face_z_m"], done[f"{v}/{code}/{s}"]["force_N"])]
-            for s in both])
+        def depth(v: str) -> np.ndarray:  # mm, a row a seed
+            runs = [done[f"{v}/{code}/{s}"] for s in both]
+            return np.array([[np.nan if x is None else 1e3 * x
+                              for x in depths_at(r["face_z_m"], r["force_N"])] for r in runs])
+
         da, db = depth(a), depth(b)
         pa = np.mean([done[f"{a}/{code}/{s}"]["packing"] for s in both])
         pb = np.mean([done[f"{b}/{code}/{s}"]["packing"] for s in both])
