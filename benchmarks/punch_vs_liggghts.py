@@ -85,6 +85,12 @@ VARIANTS = ("matched", "defaults", "totalcaps", "crossbed")
 SINKENV_ONLY = ("totalcaps", "crossbed")
 
 
+def side_variant(variant: str, code: str) -> str:
+    """The variant whose runs are ``code``'s side of ``variant``: a variant that runs sinkenv
+    only is compared with the matched LIGGGHTS runs."""
+    return "matched" if code == "liggghts" and variant in SINKENV_ONLY else variant
+
+
 @dataclass(frozen=True)
 class Scene:
     """The punch scene; SI units."""
@@ -347,16 +353,23 @@ def smoothed(face_z, force, window_m: float = SMOOTH_M) -> np.ndarray:
     return np.convolve(np.pad(f, (k // 2, k - 1 - k // 2), mode="edge"), kernel, mode="valid")
 
 
+def _contact(face_z, force, contact=CONTACT_N) -> tuple[np.ndarray, np.ndarray, int | None]:
+    """(face z, running maximum of the smoothed force, the record where it first reaches
+    ``contact`` N or None): the depths' zero, the one definition every reading uses."""
+    z = np.asarray(face_z, dtype=float)
+    f = np.maximum.accumulate(smoothed(z, force))
+    hit = np.flatnonzero(f >= contact)
+    return z, f, (int(hit[0]) if hit.size else None)
+
+
 def depths_at(face_z, force, forces=FORCES_N, contact=CONTACT_N) -> list[float | None]:
     """Depth of the face below where the (smoothed) force first reached ``contact`` N, at each
     force level: the first time the running maximum of the smoothed force reaches it
     (interpolated between records; None if never)."""
-    z = np.asarray(face_z, dtype=float)
-    f = np.maximum.accumulate(smoothed(z, force))
-    hit = np.flatnonzero(f >= contact)
-    if hit.size == 0:
+    z, f, i0 = _contact(face_z, force, contact)
+    if i0 is None:
         return [None] * len(forces)
-    z0 = z[hit[0]]
+    z0 = z[i0]
     out = []
     for target in forces:
         k = np.flatnonzero(f >= target)
@@ -375,9 +388,14 @@ def depths_at(face_z, force, forces=FORCES_N, contact=CONTACT_N) -> list[float |
 def contact_height(face_z, force, strike_z: float, contact=CONTACT_N) -> float | None:
     """Height (m) of the disc's face above the strike level where the smoothed force first
     reached ``contact`` N: where the bed's surface stands for the disc (the depths' zero)."""
-    z = np.asarray(face_z, dtype=float)
-    hit = np.flatnonzero(np.maximum.accumulate(smoothed(z, force)) >= contact)
-    return float(z[hit[0]] - strike_z) if hit.size else None
+    z, _, i0 = _contact(face_z, force, contact)
+    return None if i0 is None else float(z[i0] - strike_z)
+
+
+def depth_rows(runs: list[dict]) -> np.ndarray:
+    """The depths (mm) at :data:`FORCES_N` of each run, a row a run (NaN where not reached)."""
+    return np.array([[np.nan if v is None else 1e3 * v
+                      for v in depths_at(r["face_z_m"], r["force_N"])] for r in runs])
 
 
 def difference_ci(a, b, level: float = 0.95) -> tuple[float, float, int | None]:
@@ -404,29 +422,29 @@ def difference_ci(a, b, level: float = 0.95) -> tuple[float, float, int | None]:
     return float(a.mean() - b.mean()), half, need
 
 
-def summarize(runs: dict[str, dict], seeds, strike_z: float = 0.100) -> dict:
+def summarize(runs: dict[str, dict], seeds, strike_z: float) -> dict:
     """Per code: mean depth and 95 % CI over seeds at each force, and each seed's depths;
     packing; the 5 N contact's height above the strike level; wall time."""
     from sinkenv.stats import mean_ci
 
     out = {}
     for code in ("sinkenv", "liggghts"):
-        got = [runs[f"{code}/{s}"] for s in seeds if f"{code}/{s}" in runs]
+        have = [s for s in seeds if f"{code}/{s}" in runs]
+        got = [runs[f"{code}/{s}"] for s in have]
         if not got:
             continue
-        d = np.array([[np.nan if v is None else v for v in depths_at(r["face_z_m"], r["force_N"])]
-                      for r in got])
+        d = depth_rows(got)
         means, cis = [], []
         for col in d.T:
             ok = col[np.isfinite(col)]
             m, c = mean_ci(ok) if ok.size else (float("nan"), float("nan"))
-            means.append(1e3 * m)
-            cis.append(1e3 * c if ok.size > 1 else None)
+            means.append(m)
+            cis.append(c if ok.size > 1 else None)
         pk = mean_ci([r["packing"] for r in got])
         h = [contact_height(r["face_z_m"], r["force_N"], strike_z) for r in got]
         h = [1e3 * v for v in h if v is not None]
         hm, hc = mean_ci(h) if h else (math.nan, math.nan)
-        out[code] = {"depth_mm": means, "depth_ci_mm": cis, "depths_mm": (1e3 * d).tolist(),
+        out[code] = {"depth_mm": means, "depth_ci_mm": cis, "depths_mm": d.tolist(),
                      "contact_height_mm": hm, "contact_height_ci_mm": hc if len(h) > 1 else None,
                      "packing": pk[0], "packing_ci": pk[1] if len(got) > 1 else None,
                      "packings": [r["packing"] for r in got],
@@ -434,9 +452,8 @@ def summarize(runs: dict[str, dict], seeds, strike_z: float = 0.100) -> dict:
                      "wall_s": float(np.mean([r["wall_s"] for r in got])),
                      # each run's seconds with how it ran: only runs of one mode compare
                      "wall_runs": [{"seed": sd, "wall_s": r["wall_s"], "mode": r.get("mode", "?")}
-                                   for sd, r in zip([s for s in seeds if f"{code}/{s}" in runs],
-                                                    got)],
-                     "seeds": [s for s in seeds if f"{code}/{s}" in runs]}
+                                   for sd, r in zip(have, got)],
+                     "seeds": have}
     return out
 
 
@@ -471,23 +488,16 @@ def report(summary: dict, variant: str, mode: str) -> dict:
 
 def versus(done: dict, variant: str, other: str, seeds) -> dict:
     """Each code's runs of ``variant`` against the same code's runs of ``other`` on the seeds
-    both have: what the variant's change of that code's laws moves. A variant that runs
-    sinkenv only has the matched LIGGGHTS runs as its LIGGGHTS side."""
-    def side(v: str, code: str) -> str:
-        return "matched" if code == "liggghts" and v in SINKENV_ONLY else v
-
+    both have: what the variant's change of that code's laws moves (each side by
+    :func:`side_variant`)."""
     out = {}
     for code in ("sinkenv", "liggghts"):
-        a, b = side(variant, code), side(other, code)
+        a, b = side_variant(variant, code), side_variant(other, code)
         both = [s for s in seeds if f"{a}/{code}/{s}" in done and f"{b}/{code}/{s}" in done]
         if a == b or not both:
             continue
-        def depth(v: str) -> np.ndarray:  # mm, a row a seed
-            runs = [done[f"{v}/{code}/{s}"] for s in both]
-            return np.array([[np.nan if x is None else 1e3 * x
-                              for x in depths_at(r["face_z_m"], r["force_N"])] for r in runs])
-
-        da, db = depth(a), depth(b)
+        da = depth_rows([done[f"{a}/{code}/{s}"] for s in both])
+        db = depth_rows([done[f"{b}/{code}/{s}"] for s in both])
         pa = np.mean([done[f"{a}/{code}/{s}"]["packing"] for s in both])
         pb = np.mean([done[f"{b}/{code}/{s}"]["packing"] for s in both])
         diffs = [difference_ci(x, y) for x, y in zip(da.T, db.T)]
@@ -558,12 +568,11 @@ def plot(runs: dict, seeds, rep: dict, path: str, scene: Scene) -> None:
             r = runs.get(f"{code}/{s}")
             if r is None:
                 continue
-            z = np.asarray(r["face_z_m"])
-            f = smoothed(z, r["force_N"])
-            hit = np.flatnonzero(np.maximum.accumulate(f) >= CONTACT_N)
-            if hit.size == 0:
+            z, _, i0 = _contact(r["face_z_m"], r["force_N"])
+            if i0 is None:
                 continue
-            depth = 1e3 * (z[hit[0]] - z)
+            f = smoothed(z, r["force_N"])  # the force as logged, smoothed (not its running max)
+            depth = 1e3 * (z[i0] - z)
             keep = depth >= 0
             ax.plot(depth[keep], f[keep], color=colour, lw=0.8, alpha=0.6,
                     label=f"{'sinkenv' if code == 'sinkenv' else 'LIGGGHTS 3.8'}" if k == 0 else None)
@@ -670,10 +679,9 @@ def main(argv=None) -> int:
                                    d.setdefault("runs", {}).__setitem__(k, r))
                 print(f"{c} seed {s}: done in {run['wall_s']:.0f} s, packing {run['packing']:.4f}",
                       flush=True)
-    runs = {k.split("/", 1)[1]: v for k, v in done.items() if k.startswith(args.variant + "/")}
-    if args.variant in SINKENV_ONLY:
-        runs.update({k.split("/", 1)[1]: v for k, v in done.items()
-                     if k.startswith("matched/liggghts/")})
+    runs = {f"{c}/{s}": done[f"{side_variant(args.variant, c)}/{c}/{s}"]
+            for c in ("sinkenv", "liggghts") for s in seeds
+            if f"{side_variant(args.variant, c)}/{c}/{s}" in done}
     modes = sorted({r.get("mode", "?") for k, r in runs.items()
                     if int(k.rsplit("/", 1)[1]) in seeds})
     rep = report(summarize(runs, seeds, scene.strike_z), args.variant, "; ".join(modes) or mode)
