@@ -71,6 +71,23 @@ def read_results(path: Path) -> list[dict]:
         return [r for r in csv.DictReader(fh) if _complete(r)]
 
 
+def read_campaign(paths) -> tuple[list[dict], str]:
+    """The finished rows of several campaign tables (one per soil and gravity, say) and their
+    one code version. Refuses an empty table and tables of two versions: rows of two codes
+    are two chaotic histories, and maybe two physics, so one fit never mixes them."""
+    rows, versions = [], set()
+    for p in paths:
+        got = read_results(Path(p))
+        if not got:
+            raise ValueError(f"sweep {p} holds no finished rows")
+        rows += got
+        versions |= {r.get("code_version") or "unknown" for r in got}
+    if len(versions) != 1:
+        raise ValueError(f"the sweeps hold rows of {len(versions)} code versions "
+                         f"({', '.join(sorted(versions))}): fit one campaign at a time")
+    return rows, versions.pop()
+
+
 def write_results(path: Path, rows: list[dict]) -> None:
     """Write the whole table atomically (a temporary file renamed over ``path``)."""
     buf = io.StringIO()

@@ -411,8 +411,10 @@ def build_parser() -> argparse.ArgumentParser:
     fm.add_argument("--dem-json", default=None,
                     help="a bench result JSON holding the DEM 0-degree slow Toyoura case "
                          "(default: the campaign's, benchmarks/results/bench_campaign.json)")
-    fm.add_argument("--sweep", default=None,
-                    help="a `sinkenv sweep` results CSV holding that case (instead of --dem-json)")
+    fm.add_argument("--sweep", nargs="+", default=None,
+                    help="`sinkenv sweep` results CSVs of one code version holding that case "
+                         "(instead of --dem-json); with --target campaign a soil whose own "
+                         "0-degree case is in them (the regolith) is fitted to it")
     fm.add_argument("--only", choices=("bekker", "rft"), default=None)
     fm.add_argument("--target", choices=("bench", "campaign"), default="bench",
                     help="bekker's k_phi': the bench's 0-degree point (bench), or with n the DEM "

@@ -615,21 +615,12 @@ def distill(sweeps: Sequence[str | Path], model_class: str = "auto",
     ``{"model_class", "path", "cross_validation": {class: report}}``."""
     import time
 
-    from sinkenv.campaign_table import read_results
+    from sinkenv.campaign_table import read_campaign
     from sinkenv.io import git_commit
 
     if model_class not in MODEL_CLASSES + ("auto",):
         raise ValueError(f"model_class must be one of {MODEL_CLASSES + ('auto',)}, got {model_class!r}")
-    rows, versions = [], set()
-    for p in sweeps:
-        got = read_results(Path(p))
-        if not got:
-            raise ValueError(f"sweep {p} holds no finished rows")
-        rows += got
-        versions |= {r.get("code_version") or "unknown" for r in got}
-    if len(versions) != 1:
-        raise ValueError(f"the sweeps hold rows of {len(versions)} code versions "
-                         f"({', '.join(sorted(versions))}): distil one campaign at a time")
+    rows, version = read_campaign(sweeps)
     curves = ensemble_curves(rows)
     cv = {mc: leave_one_slope_out(curves, mc) for mc in MODEL_CLASSES}
     cv_all = {mc: leave_one_slope_out(curves, mc, (0.0, math.inf)) for mc in MODEL_CLASSES}
@@ -639,7 +630,7 @@ def distill(sweeps: Sequence[str | Path], model_class: str = "auto",
             raise ValueError("the campaign has no interior slope to cross-validate on: it needs "
                              "at least three standing slopes of one soil, entry and gravity")
         model_class = min(scored, key=lambda mc: target_score(cv[mc]))
-    provenance = {"sweeps": [str(p) for p in sweeps], "code_version": versions.pop(),
+    provenance = {"sweeps": [str(p) for p in sweeps], "code_version": version,
                   "rows": len(rows), "commit": git_commit(), "date": time.strftime("%Y-%m-%d"),
                   "chosen_by": "target_score: the worse of the leave-one-slope-out mean and "
                                f"max miss over its target {CV_TARGETS}",

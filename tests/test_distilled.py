@@ -301,6 +301,72 @@ def test_bekker_fits_a_campaign_table_with_no_bench_point(tmp_path):
     assert bench_fit["toyoura"]["n"] == t["n"] and bench_fit["toyoura"]["k_phi"] != t["k_phi"]
 
 
+def _regolith_flat_csv(path, version="v1", n=1.4, k=7.7e3):
+    """A regolith tranche's 0-degree slow rows (Earth): a Reece curve of its own ``n`` and load
+    scale ``k`` (N; 7 mm at 66 N), the beds 1 % apart."""
+    from sinkenv.campaign_table import COLUMNS, write_results
+    from sinkenv.constants import GRIPPER_DIAMETER as b
+
+    loads = np.linspace(5.0, 99.0, 20)
+    rows = []
+    for seed in range(3):
+        z = 1e3 * b * ((loads / k) ** (1 / n) - (5.0 / k) ** (1 / n)) * (1 + 0.01 * (seed - 1))
+        row = dict.fromkeys(COLUMNS, "")
+        row.update(key=f"dem|regolith|earth|0|slow|4|{seed}|x0|peak1.5", backend="dem",
+                   slope_deg="0.0", entry="slow", soil="regolith", gravity="earth",
+                   radius_mm="4.0", seed=str(seed), footprint_mm="0.0", peak_load_N="99.0",
+                   status="ok", sinkage_mm=str(float(z[-1])), wall_s="60.0", packing_bulk="0.55",
+                   curve=json.dumps({"load_N": loads.tolist(), "sinkage_mm": z.tolist()}),
+                   worker="test:1", finished_at="2026-12-18T01:00:00", code_version=version)
+        rows.append(row)
+    write_results(path, rows)
+    return path
+
+
+def test_a_soil_with_its_own_flat_campaign_case_gets_its_own_bekker_fit(tmp_path, monkeypatch):
+    # the regolith's tranche replaces the prediction from Toyoura's fit (Vesic's ratio)
+    from sinkenv.bench import cheap_models
+    from sinkenv.campaign_table import read_campaign, write_results
+    from sinkenv.terramechanics import fitted
+    from sinkenv.terramechanics.bekker import BekkerModel
+
+    toy = tmp_path / "toyoura.csv"
+    rows = read_results_with_packing(_sweep_csv(toy))
+    write_results(toy, rows)
+    reg = _regolith_flat_csv(tmp_path / "regolith.csv")
+    table = tmp_path / "fast_backends.json"
+    table.write_text(json.dumps({"rft": {"xi": 0.6}}))
+    monkeypatch.setattr(cheap_models, "fast_backends_path", lambda: table)
+    monkeypatch.setattr(fitted, "fast_backends_path", lambda: table)
+    fitted.load_fast_backends.cache_clear()
+    try:
+        entry = cheap_models.fit_models(sweep=[toy, reg], only="bekker", target="campaign")["bekker"]
+        case = cheap_models.campaign_case(read_campaign([reg])[0], "regolith")
+        r = entry["regolith"]
+        assert r["n"] == pytest.approx(1.4, abs=0.01) and r["n"] != entry["toyoura"]["n"]
+        assert "own DEM campaign" in r["fitted"] and r["vesic_prediction_k_phi"] != r["k_phi"]
+        model = BekkerModel.calibrated("regolith")  # read back from the table just written
+        assert model.n == r["n"]
+        assert 1e3 * model.sinkage(66.0) == pytest.approx(case["sinkage_mm"], rel=0.01)
+        # one table alone: the regolith stays a prediction from Toyoura's n
+        alone = cheap_models.fit_models(sweep=toy, only="bekker", target="campaign")["bekker"]
+        assert "n" not in alone["regolith"] and "Vesic" in alone["regolith"]["note"]
+        with pytest.raises(ValueError, match="target 'campaign' only"):
+            cheap_models.fit_bekker(cheap_models.campaign_case(rows), target="bench",
+                                    own={"regolith": case})
+    finally:
+        fitted.load_fast_backends.cache_clear()
+
+
+def read_results_with_packing(path):
+    from sinkenv.campaign_table import read_results
+
+    rows = read_results(path)
+    for r in rows:
+        r["packing_bulk"] = "0.52"
+    return rows
+
+
 def test_a_model_of_one_entry_refuses_the_other_speed_naming_it(tmp_path):
     from sinkenv.distilled import distill, load_distilled
 

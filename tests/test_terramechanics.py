@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import warnings
 
@@ -292,3 +293,38 @@ def test_rft_fitted_to_the_campaign_hits_the_campaigns_flat_point_not_the_bench(
     assert out["sinkage_mm"] == pytest.approx(11.5, abs=0.05) and out["target"] == "campaign"
     assert "no bench point" in out["fitted"]["xi"]
     assert calibrate_rft()["sinkage_mm"] == pytest.approx(12.98, abs=0.05)
+
+
+def test_a_soil_fitted_to_its_own_campaign_case_keeps_its_own_rft_xi(monkeypatch, tmp_path):
+    import sinkenv.bench.cases as cases
+    from sinkenv.bench.cheap_models import calibrate_rft
+    from sinkenv.terramechanics import fitted
+    from sinkenv.terramechanics.rft_ground import calibrated_xi, soil_factor
+
+    class Run:  # a stand-in RFT run: the regolith resists more than Toyoura at one xi
+        def __init__(self, **kw):
+            self.xi, self.soil = kw["rft_xi"], kw["soil"]
+
+        def run(self):
+            scale = 10.0 if self.soil == "regolith" else 30.0
+            return type("R", (), {"sinkage_m": 1e-3 * scale / self.xi})()
+
+    monkeypatch.setattr(cases, "BenchCase", Run)
+    own = calibrate_rft(campaign={"soil": "regolith", "sinkage_mm": 7.0, "n_beds": 3},
+                        soil="regolith")
+    assert own["soil"] == "regolith" and own["sinkage_mm"] == pytest.approx(7.0, abs=0.05)
+    with pytest.raises(ValueError, match="no bench point"):
+        calibrate_rft(soil="regolith")
+    with pytest.raises(ValueError, match="not soil"):
+        calibrate_rft(campaign={"soil": "toyoura", "sinkage_mm": 7.0}, soil="regolith")
+    table = tmp_path / "fast_backends.json"
+    monkeypatch.setattr(fitted, "fast_backends_path", lambda: table)
+    try:
+        table.write_text(json.dumps({"rft": {"xi": 0.6, "soils": {"regolith": own}}}))
+        fitted.load_fast_backends.cache_clear()
+        assert calibrated_xi("regolith") == own["xi"] and calibrated_xi("toyoura") == 0.6
+        table.write_text(json.dumps({"rft": {"xi": 0.6}}))  # no own fit: the prediction
+        fitted.load_fast_backends.cache_clear()
+        assert calibrated_xi("regolith") == pytest.approx(0.6 * soil_factor("regolith"))
+    finally:
+        fitted.load_fast_backends.cache_clear()

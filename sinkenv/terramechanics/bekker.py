@@ -178,8 +178,8 @@ class BekkerModel:
         if soil == "toyoura":
             return cls(n=base["n"], k_phi=base["k_phi"], density=base["density"],
                        friction_angle_deg=base["friction_angle_deg"], soil="toyoura")
-        other = entry[soil]
-        return cls(n=base["n"], k_phi=other["k_phi"], density=other["density"],
+        other = entry[soil]  # its own campaign fit (n and k_phi'), or k_phi' predicted with Toyoura's n
+        return cls(n=other.get("n", base["n"]), k_phi=other["k_phi"], density=other["density"],
                    friction_angle_deg=other["friction_angle_deg"], soil=soil)
 
 

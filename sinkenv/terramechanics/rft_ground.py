@@ -259,7 +259,9 @@ class RFTGround:
 
 
 def calibrated_xi(soil: str = "toyoura") -> float:
-    """The medium scaling factor fitted to the 0-degree bench point (``models/fast_backends.json``)."""
+    """The medium scaling factor fitted to the 0-degree point (``models/fast_backends.json``):
+    the soil's own fit where the campaign held its flat case (``soils``), else Toyoura's times
+    :func:`soil_factor`."""
     from sinkenv.terramechanics.fitted import load_fast_backends
 
     try:
@@ -267,7 +269,8 @@ def calibrated_xi(soil: str = "toyoura") -> float:
     except (FileNotFoundError, KeyError):
         raise FileNotFoundError("no calibrated RFT xi: run `sinkenv fit-models "
                                 "--only rft`, or pass xi=") from None
-    return float(entry["xi"]) * soil_factor(soil)
+    own = entry.get("soils", {}).get(soil)
+    return float(own["xi"]) if own else float(entry["xi"]) * soil_factor(soil)
 
 
 def soil_factor(soil: str) -> float:

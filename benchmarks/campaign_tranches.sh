@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The DEM campaign of issue 20, one tranche after another: each (soil, gravity) pair is its
+# own table, benchmarks/results/campaign_<soil>_<gravity>.csv, with both entries, slopes 0 to
+# 40 deg, 3 beds x 3 footprints, curves to 1.5 x the planet's bench peak.
+#
+# Every tranche resumes (finished rows are kept), so running this again after a stop, on the
+# same code version, picks up where it was. Stop it with kill on its process group.
+#
+#   bash benchmarks/campaign_tranches.sh                 # every tranche, in order
+#   bash benchmarks/campaign_tranches.sh regolith:moon   # one (or several) of them
+#
+# Cost on 2 cores (2026-12, AMD EPYC): about 4 to 5 min a row on a worker, 162 rows a
+# tranche, so about 5.5 h a tranche on 2 workers, plus ~40 min building its 30 beds.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+tranches=("$@")
+if [ ${#tranches[@]} -eq 0 ]; then
+    tranches=(toyoura:earth regolith:earth regolith:moon regolith:mars)
+fi
+
+for tranche in "${tranches[@]}"; do
+    soil=${tranche%%:*}
+    gravity=${tranche##*:}
+    echo "== $(date -u +%FT%TZ) tranche $soil / $gravity"
+    sinkenv sweep --backend dem --slopes 0,5,10,15,20,25,30,35,40 --entries slow,fast \
+        --soils "$soil" --gravities "$gravity" --seeds 0,1,2 --footprints-mm=-30,0,30 \
+        --peak-factor 1.5 --workers "${WORKERS:-2}" \
+        --out "benchmarks/results/campaign_${soil}_${gravity}.csv"
+done
+echo "== $(date -u +%FT%TZ) done: ${tranches[*]}"
