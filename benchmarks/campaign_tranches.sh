@@ -19,11 +19,21 @@ if [ ${#tranches[@]} -eq 0 ]; then
     tranches=(toyoura:earth regolith:earth regolith:moon regolith:mars)
 fi
 
+# Run this checkout's code, whatever else is installed (a later `pip install .` elsewhere
+# must not change the code a tranche resumes with), and say which code version it is.
+export PYTHONPATH="$PWD${PYTHONPATH:+:$PYTHONPATH}"
+here=$(python -c "import sinkenv, pathlib; print(pathlib.Path(sinkenv.__file__).resolve().parent)")
+if [ "$here" != "$PWD/sinkenv" ]; then
+    echo "sinkenv imports from $here, not this checkout ($PWD/sinkenv): stopping" >&2
+    exit 1
+fi
+
 for tranche in "${tranches[@]}"; do
     soil=${tranche%%:*}
     gravity=${tranche##*:}
-    echo "== $(date -u +%FT%TZ) tranche $soil / $gravity"
-    sinkenv sweep --backend dem --slopes 0,5,10,15,20,25,30,35,40 --entries slow,fast \
+    version=$(python -c "from sinkenv.io import code_version; print(code_version('dem'))")
+    echo "== $(date -u +%FT%TZ) tranche $soil / $gravity, code version $version"
+    python -m sinkenv sweep --backend dem --slopes 0,5,10,15,20,25,30,35,40 --entries slow,fast \
         --soils "$soil" --gravities "$gravity" --seeds 0,1,2 --footprints-mm=-30,0,30 \
         --peak-factor 1.5 --workers "${WORKERS:-2}" \
         --out "benchmarks/results/campaign_${soil}_${gravity}.csv"
