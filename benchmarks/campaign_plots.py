@@ -3,11 +3,13 @@
     python benchmarks/campaign_plots.py benchmarks/results/campaign_toyoura_earth.csv \
         [--sinkage-vs-slope benchmarks/results/sinkage_vs_slope.png]
 
-Reads a ``sinkenv sweep`` table (a row per bed and footprint), takes each case's ensemble over
-its beds (:func:`sinkenv.distilled.campaign_cases`: the mean curve, the 95 % CI over beds),
-prints the sinkage at the bench's 66 N against the bench, and draws
-``<table>_slopes.png`` (the ensemble means with their CI, the closed-form Bekker model and
-the bench's points) and ``<table>_curves.png`` (each slope's mean curve and band).
+Reads a ``sinkenv sweep`` table of one soil and gravity (a row per bed and footprint), takes
+each case's ensemble over its beds (:func:`sinkenv.distilled.campaign_cases`: the mean curve,
+the 95 % CI over beds), prints the sinkage at the planet's bench peak (66 N x g / 9.81)
+against the bench (Toyoura on Earth only: the bench's soil and planet), the fast entry
+against the slow one paired by bed (:func:`sinkenv.campaign_table.entry_difference`), and
+draws ``<table>_slopes.png`` (the ensemble means with their CI, the closed-form Bekker model
+and the bench's points) and ``<table>_curves.png`` (each slope's mean curve and band).
 ``--sinkage-vs-slope PATH`` also draws the README's figure: the bench, the DEM campaign with its
 CI, and every cheap model at the campaign's slopes (Bekker, RFT run here, about 15 s a slope,
 and the distilled model with its 95 % band where ``models/distilled_model.json`` exists).
@@ -15,12 +17,12 @@ and the distilled model with its 95 % band where ``models/distilled_model.json``
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 
-from sinkenv.campaign_table import read_results
+from sinkenv.campaign_table import entry_difference, read_results, sinkage_at
+from sinkenv.distilled import peak_load
 from sinkenv.distilled import campaign_cases
 from sinkenv.plots import plot_load_sinkage, plot_sinkage_vs_slope
 from sinkenv.reference import bench_sinkage
@@ -28,14 +30,13 @@ from sinkenv.stats import nested_summary
 from sinkenv.terramechanics.bekker import BekkerModel
 
 
-def scatter(rows: list[dict], slope: float, entry: str) -> str:
-    """The bed and footprint standard deviations of the sinkage at 66 N (each footprint row's
-    curve read at 66 N; :func:`sinkenv.stats.nested_summary`), mm."""
+def scatter(rows: list[dict], slope: float, entry: str, peak: float = 66.0) -> str:
+    """The bed and footprint standard deviations of the sinkage at ``peak`` N (each footprint
+    row's curve read there; :func:`sinkenv.stats.nested_summary`), mm."""
     beds: dict[str, list[float]] = {}
     for r in rows:
         if r["status"] == "ok" and float(r["slope_deg"]) == slope and r["entry"] == entry:
-            c = json.loads(r["curve"])
-            beds.setdefault(r["seed"], []).append(float(np.interp(66.0, c["load_N"], c["sinkage_mm"])))
+            beds.setdefault(r["seed"], []).append(sinkage_at(r, peak))
     if len(beds) < 2:
         return "-"
     s = nested_summary(list(beds.values()))
@@ -51,9 +52,17 @@ def main(argv: list[str] | None = None) -> int:
     rows = read_results(a.table)
     if not rows:
         ap.error(f"{a.table} holds no finished rows")
+    (soil, gravity), *more = sorted({(r["soil"], r["gravity"]) for r in rows})
+    if more:
+        ap.error(f"{a.table} mixes soils or gravities: one tranche a table")
     cases = campaign_cases(rows)
-    ref = bench_sinkage()
-    print(f"{'slope':>5} {'entry':>5} {'beds':>4} {'sinkage at 66 N, mm':>22} {'bench':>7} {'diff %':>7}"
+    g = cases[0]["gravity"]
+    peak = peak_load(g)
+    on_bench = soil == "toyoura" and gravity == "earth"
+    ref = bench_sinkage() if on_bench else {}
+    print(f"{soil}, {gravity} (g = {g:g} m/s^2): the sinkage at the planet's bench peak, "
+          f"{peak:.3g} N")
+    print(f"{'slope':>5} {'entry':>5} {'beds':>4} {'sinkage at peak, mm':>22} {'bench':>7} {'diff %':>7}"
           f" {'sd bed / footprint, mm':>23}")
     for c in cases:
         z = ("slope failure" if c["failed"] else f"{c['sinkage_mm']:.2f} +- {c['sinkage_ci_mm']:.2f}"
@@ -62,22 +71,34 @@ def main(argv: list[str] | None = None) -> int:
         d = f"{100 * (c['sinkage_mm'] - 1e3 * r) / (1e3 * r):+.1f}" if r and not c["failed"] else "-"
         print(f"{c['slope_deg']:5g} {c['entry']:>5} {c['n_beds']:4d} {z:>22} "
               f"{'-' if r is None else f'{1e3 * r:.2f}':>7} {d:>7} "
-              f"{scatter(rows, c['slope_deg'], c['entry']):>23}")
+              f"{scatter(rows, c['slope_deg'], c['entry'], peak):>23}")
     standing = [c for c in cases if not c["failed"]]
-    bekker = BekkerModel.calibrated("toyoura")
     slopes = sorted({c["slope_deg"] for c in standing})
-    lines = standing + [{"backend": "bekker", "entry": "slow", "soil": "toyoura", "gravity": 9.81,
+    print("\nfast entry against slow, paired by bed (mean over beds of the bed's difference, "
+          "95 % CI over beds):")
+    for s in slopes:
+        d = entry_difference(rows, s, peak)
+        if d is not None:
+            ci = f" +- {d['diff_ci_percent']:.1f}" if d["n_beds"] > 1 else " (1 bed)"
+            print(f"{s:5g} deg: slow {d['slow_mm']:.2f} mm, fast {d['fast_mm']:.2f} mm, "
+                  f"{d['diff_percent']:+.1f}{ci} % ({d['n_beds']} beds)")
+    bekker = BekkerModel.calibrated(soil)
+    lines = standing + [{"backend": "bekker", "entry": "slow", "soil": soil, "gravity": g,
                          "slope_deg": s, "wrist": "rigid",
-                         "sinkage_mm": 1e3 * bekker.sinkage(66.0, s, check=False)} for s in slopes]
+                         "sinkage_mm": 1e3 * bekker.sinkage(peak, s, gravity=g, check=False)}
+                        for s in slopes]
     stem = a.table.with_suffix("")
     failed = [c["slope_deg"] for c in cases if c["failed"]]
     p1 = plot_sinkage_vs_slope(lines, f"{stem}_slopes.png", failed_slopes=failed,
-                               title=f"{a.table.name}: sinkage at 66 N against slope "
+                               bench=on_bench, peak_N=peak,
+                               title=f"{a.table.name}: sinkage at {peak:.3g} N against slope "
                                      f"({len(rows)} rows)")
     p2 = plot_load_sinkage(standing, f"{stem}_curves.png",
                            title=f"{a.table.name}: mean curves")
     print(f"wrote {p1} and {p2}")
     if a.sinkage_vs_slope:
+        if not on_bench:
+            ap.error("--sinkage-vs-slope draws the bench's soil and planet (Toyoura, Earth) only")
         every = standing + lines[len(standing):] + cheap_models(slopes)
         p3 = plot_sinkage_vs_slope(every, a.sinkage_vs_slope, failed_slopes=failed,
                                    title="Slow entry, Toyoura: bench, DEM campaign, cheap models")

@@ -222,3 +222,43 @@ def runout_from_message(message: str) -> float | None:
     returns no result, so its run-out reaches the table through the message."""
     m = _RUNOUT.search(message)
     return float(m.group(1)) if m else None
+
+
+def sinkage_at(row: dict, load: float) -> float:
+    """A finished row's sinkage at ``load`` N, mm, read off its curve (linear between points)."""
+    import numpy as np
+
+    c = json.loads(row["curve"])
+    if not c["load_N"][0] <= load <= c["load_N"][-1]:
+        raise ValueError(f"load {load:g} N is outside the row's curve "
+                         f"[{c['load_N'][0]:g}, {c['load_N'][-1]:g}] N ({row['key']})")
+    return float(np.interp(load, c["load_N"], c["sinkage_mm"]))
+
+
+def entry_difference(rows: list[dict], slope_deg: float, load: float) -> dict | None:
+    """The fast entry against the slow one at ``slope_deg`` and ``load`` N, paired by bed.
+
+    A sweep runs both entries on the same beds (one bed per seed, the same footprints on it),
+    so the bed is the pair: per bed, the fast footprints' mean minus the slow footprints'
+    mean; the mean of those over beds with its Student-t 95 % CI (the bed is the independent
+    unit, as in :func:`sinkenv.stats.nested_summary`). Returns ``diff_mm``, ``diff_ci_mm``,
+    ``diff_percent`` and ``diff_ci_percent`` (of the slow mean), ``slow_mm``, ``fast_mm``,
+    ``n_beds`` (beds with both entries), or None where fewer than one bed has both."""
+    import numpy as np
+
+    from sinkenv.stats import mean_ci
+
+    by: dict[tuple[str, str], list[float]] = {}
+    for r in rows:
+        if r["status"] == "ok" and float(r["slope_deg"]) == float(slope_deg):
+            by.setdefault((r["entry"], r["seed"]), []).append(sinkage_at(r, load))
+    seeds = sorted({s for e, s in by if e == "slow"} & {s for e, s in by if e == "fast"})
+    if not seeds:
+        return None
+    slow = np.array([np.mean(by[("slow", s)]) for s in seeds])
+    fast = np.array([np.mean(by[("fast", s)]) for s in seeds])
+    d, ci = mean_ci(fast - slow)
+    base = float(slow.mean())
+    return {"diff_mm": d, "diff_ci_mm": ci, "diff_percent": 100 * d / base,
+            "diff_ci_percent": 100 * ci / base, "slow_mm": base, "fast_mm": float(fast.mean()),
+            "n_beds": len(seeds)}

@@ -72,10 +72,11 @@ def plot_heap_profile(results: list, path: str | Path, target_deg: float | None 
 
 
 def plot_sinkage_vs_slope(cases: list[dict], path: str | Path, title: str = "",
-                          failed_slopes: list[float] = ()) -> Path:
-    """Sinkage at the peak against slope, one line per (backend, entry, soil, gravity, mount,
-    wrist pivot height, wrist spring), with the bench; slopes whose bed failed are marked on
-    the axis."""
+                          failed_slopes: list[float] = (), bench: bool = True,
+                          peak_N: float = 66.0) -> Path:
+    """Sinkage at the peak (``peak_N``) against slope, one line per (backend, entry, soil,
+    gravity, mount, wrist pivot height, wrist spring), with the bench's points (``bench``:
+    they are Toyoura on Earth at 66 N); slopes whose bed failed are marked on the axis."""
     fig, ax = plt.subplots(figsize=(10.5, 4.6), constrained_layout=True)
     groups: dict[tuple, list[dict]] = {}
     for c in cases:
@@ -98,15 +99,16 @@ def plot_sinkage_vs_slope(cases: list[dict], path: str | Path, title: str = "",
                         label=label + " (mean +- 95 % CI)")
         else:
             ax.plot(x, y, style, label=label)
-    ref = bench_sinkage()
-    ax.plot(list(ref), [1e3 * v for v in ref.values()], "ko", ms=8, mfc="none", mew=2,
-            label="bench (measured, slow entry)")
+    if bench:
+        ref = bench_sinkage()
+        ax.plot(list(ref), [1e3 * v for v in ref.values()], "ko", ms=8, mfc="none", mew=2,
+                label="bench (measured, slow entry)")
     if failed_slopes:
         ax.plot(list(failed_slopes), [0.0] * len(failed_slopes), "rx", ms=10, mew=2,
                 clip_on=False, label="DEM bed failed when tilted (no sinkage)")
         ax.set_ylim(bottom=0.0)
     ax.set_xlabel("slope [deg]")
-    ax.set_ylabel("sinkage at 66 N [mm]")
+    ax.set_ylabel(f"sinkage at {peak_N:.3g} N [mm]")
     ax.set_title(title or "Sinkage against slope")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside: no data hidden

@@ -62,3 +62,31 @@ def test_a_slope_failures_run_out_is_read_from_its_message():
            "16.4 particle diameters)")
     assert runout_from_message(msg) == 16.4
     assert runout_from_message("OverlapError: a grain reached 0.3 R") is None
+
+
+def _row(entry, seed, x, z66, slope=0.0, status="ok"):
+    loads = [5.0, 66.0, 99.0]
+    return {"key": f"dem|toyoura|earth|{slope:g}|{entry}|4|{seed}|x{x}|peak1.5", "status": status,
+            "slope_deg": str(slope), "entry": entry, "seed": str(seed),
+            "curve": json.dumps({"load_N": loads, "sinkage_mm": [0.0, z66, 1.5 * z66]})}
+
+
+def test_fast_against_slow_is_paired_by_bed_with_its_ci_over_beds():
+    from sinkenv.campaign_table import entry_difference
+    from sinkenv.stats import mean_ci
+
+    slow = {0: (10.0, 12.0), 1: (14.0, 16.0), 2: (9.0, 11.0)}  # beds far apart, footprints x 2
+    shift = {0: 1.0, 1: 1.2, 2: 0.8}                              # fast deeper by about 1 mm
+    rows = [_row("slow", s, x, z) for s, zs in slow.items() for x, z in zip((-30, 30), zs)]
+    rows += [_row("fast", s, x, z + shift[s]) for s, zs in slow.items() for x, z in zip((-30, 30), zs)]
+    rows += [_row("fast", 3, 0, 50.0), _row("slow", 2, 0, 0.0, status="error"),
+             _row("slow", 0, 0, 99.0, slope=5.0)]  # an unpaired bed, an error, another slope
+    d = entry_difference(rows, 0.0, 66.0)
+    assert d["n_beds"] == 3 and d["slow_mm"] == pytest.approx(12.0)
+    assert (d["diff_mm"], d["diff_ci_mm"]) == pytest.approx(mean_ci([1.0, 1.2, 0.8]))
+    # paired, the CI is the shift's scatter, not the beds' (which are 4 mm apart)
+    assert d["diff_ci_mm"] < 0.6 and d["diff_percent"] == pytest.approx(100 * 1.0 / 12.0)
+    assert entry_difference(rows, 40.0, 66.0) is None
+    assert entry_difference(rows, 0.0, 99.0)["diff_mm"] == pytest.approx(1.5)
+    with pytest.raises(ValueError, match="load 120 N is outside the row's curve"):
+        entry_difference(rows, 0.0, 120.0)
