@@ -134,7 +134,8 @@ def campaign_point(rows: list[dict]) -> dict:
             if cases[a]["failed"] else
             {"slope_deg": a, "failed": False, "sinkage_mm": cases[a]["sinkage_mm"],
              "wall_s_per_step": median(float(r["wall_s"]) for r in rows
-                                       if r["status"] == "ok" and float(r["slope_deg"]) == a)}
+                                       if r["status"] == "ok" and float(r["slope_deg"]) == a
+                                       and r["entry"] == "slow")}
             for a in sorted(ref)]
     beds = max(c["n_beds"] for c in cases.values())
     fps = len({r["footprint_mm"] for r in rows})

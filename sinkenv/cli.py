@@ -181,7 +181,7 @@ def _cmd_fit_models(args: argparse.Namespace) -> int:
 def _cmd_distill(args: argparse.Namespace) -> int:
     from sinkenv.distilled import CV_F_STAR, CV_TARGETS, distill
 
-    out = distill(args.sweep, args.model_class, args.out)
+    out = distill(args.sweep, args.model_class, args.out, args.entries)
     lo, hi = CV_F_STAR
     print(f"leave-one-slope-out against the DEM ensemble means, at {lo:g} to {hi:g} x the bench "
           f"peak (the env's loads); targets {CV_TARGETS['mean_abs_percent']:g} % mean, "
@@ -424,11 +424,14 @@ def build_parser() -> argparse.ArgumentParser:
                         "writes models/distilled_model.json")
     ds.add_argument("--sweep", nargs="+", required=True, type=Path,
                     help="`sinkenv sweep` results CSVs of one code version")
-    ds.add_argument("--model-class", choices=("auto", "table", "smooth", "power"),
+    ds.add_argument("--model-class", choices=("auto", "table", "smooth", "power", "even"),
                     default="auto",
                     help="auto: the one nearest both leave-one-slope-out targets")
     ds.add_argument("--out", type=Path, default=None,
                     help="where to write the model (default: models/distilled_model.json)")
+    ds.add_argument("--entries", type=lambda v: [x.strip() for x in v.split(",") if x.strip()],
+                    default=None, help="the entries to fit, e.g. slow (default: every one the "
+                                       "tables hold)")
     ds.set_defaults(func=_cmd_distill)
     r = sub.add_parser("render", help="offscreen PNG of the gripper in its resting pose")
     r.add_argument("--out", type=Path, required=True)

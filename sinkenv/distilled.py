@@ -11,7 +11,7 @@ and a gravity between two of the campaign's is interpolated linearly in ``log g`
 ``F*``. (A rigid cohesionless bed under loads scaled with g sinks the same; the gripper's
 springs, which do not scale with g, make the curves of two gravities differ, smoothly.)
 
-Two model classes, compared by :func:`leave_one_slope_out` on the campaign itself (the choice
+Four model classes, compared by :func:`leave_one_slope_out` on the campaign itself (the choice
 is the measured one, recorded with the fitted model):
 
 - ``"table"``: each campaign slope's ensemble mean curve, made monotone in load (pool-adjacent
@@ -26,6 +26,13 @@ is the measured one, recorded with the fitted model):
 - ``"power"``: each slope's curve fitted by ``z = a F*^n`` (least squares on the logs), and
   ``log a``, ``n`` interpolated across slopes by PCHIP: two numbers a slope, smoother, biased
   where a curve is not a power law.
+- ``"even"``: at each load, ``log z`` a polynomial in ``tan^2(slope)`` of degree
+  :data:`EVEN_DEGREE` (least squares over the campaign slopes). Three pieces of physics the
+  interpolants ignore: the gripper and the bed are mirror-symmetric, so the sinkage is an
+  even, smooth function of the slope, flat at 0 deg (a spline treats 0 deg as an end and
+  bends there); the slope enters the statics through ``tan`` (the downslope share of the
+  load); the beds' scatter is a fraction of the depth, so it is fitted on the logs (which
+  also keeps the sinkage positive). A smoother with four numbers a load across the slopes.
 
 Uncertainty: the stated half-width (95 %) at a point is ``hypot(ci, e z)``: ``ci`` the
 campaign ensemble's own CI there (interpolated like the mean), ``e`` the model's relative
@@ -55,7 +62,11 @@ from sinkenv.constants import BENCH_PEAK_LOAD, GRAVITY
 EARTH_G = GRAVITY["earth"]
 
 #: the model classes :func:`fit` knows
-MODEL_CLASSES = ("table", "smooth", "power")
+MODEL_CLASSES = ("table", "smooth", "power", "even")
+#: the degree in tan^2(slope) of the ``even`` class's log-sinkage at each load; chosen by the
+#: leave-one-slope-out misses on the Toyoura/Earth slow tranche (2: 10.8 / 28.0 % mean / max,
+#: underfit; 3: 3.8 / 9.5 %; 4: 8.7 / 50.9 %, overfit): fewer slopes than degree + 2 lower it
+EVEN_DEGREE = 3
 #: how far past a bound of the campaign the model warns instead of refusing (fraction)
 WARN_MARGIN = 0.10
 #: the slope grid the table model is tabulated on, deg
@@ -412,6 +423,29 @@ def _smoothed_across_slopes(slopes: np.ndarray, values: np.ndarray, se: np.ndarr
     return out
 
 
+def _even_across_slopes(slopes: np.ndarray, values: np.ndarray, grid: np.ndarray,
+                        degree: int = EVEN_DEGREE) -> np.ndarray:
+    """The ``even`` class: each column of ``values`` fitted by ``log z = sum_k c_k tan^2k(s)``,
+    k = 0 .. ``degree`` (least squares over the slopes), evaluated on the slope ``grid``. The
+    degree drops to keep one more slope than coefficients (PCHIP below one); a column with a
+    zero (the preload) is carried by PCHIP."""
+    degree = min(degree, len(slopes) - 2)
+    if degree < 1:
+        return _across_slopes(slopes, values, grid)
+    t2, t2g = np.tan(np.radians(slopes)) ** 2, np.tan(np.radians(grid)) ** 2
+    basis = np.vander(t2, degree + 1, increasing=True)
+    basis_grid = np.vander(t2g, degree + 1, increasing=True)
+    out = np.empty((len(grid), values.shape[1]))
+    for k in range(values.shape[1]):
+        y = values[:, k]
+        if np.any(y <= 1e-9):
+            out[:, k] = _across_slopes(slopes, y[:, None], grid)[:, 0]
+            continue
+        coef = np.linalg.lstsq(basis, np.log(y), rcond=None)[0]
+        out[:, k] = np.exp(basis_grid @ coef)
+    return out
+
+
 def _power_curves(f: np.ndarray, means: np.ndarray, slopes: np.ndarray,
                   grid: np.ndarray) -> np.ndarray:
     """The ``power`` class: z = a F*^n fitted per slope (logs, z > 0 only), log a and n
@@ -453,6 +487,8 @@ def _sheet(curves: list[EnsembleCurve], model_class: str) -> _Sheet:
         table = _smoothed_across_slopes(slopes, means, ses, s_grid)
     elif model_class == "power":
         table = _power_curves(f, means, slopes, s_grid)
+    elif model_class == "even":
+        table = _even_across_slopes(slopes, means, s_grid)
     else:
         raise ValueError(f"model_class must be one of {MODEL_CLASSES}, got {model_class!r}")
     table = np.array([pool_adjacent_violators(row) for row in table])  # monotone in load
@@ -603,8 +639,11 @@ def target_score(cv: dict) -> float:
 
 
 def distill(sweeps: Sequence[str | Path], model_class: str = "auto",
-            out: str | Path | None = None) -> dict:
+            out: str | Path | None = None, entries: Sequence[str] | None = None) -> dict:
     """Fit the distilled model to campaign tables (``sinkenv sweep`` CSVs) and save it.
+
+    ``entries``: the entries to take from the tables (default: every one they hold), for
+    example the slow entry alone while the fast one's tranche is still running.
 
     Every class is cross-validated (:func:`leave_one_slope_out`); ``"auto"`` keeps the one
     nearest the targets (:func:`target_score`: the worse of its mean and max miss, each over
@@ -621,6 +660,14 @@ def distill(sweeps: Sequence[str | Path], model_class: str = "auto",
     if model_class not in MODEL_CLASSES + ("auto",):
         raise ValueError(f"model_class must be one of {MODEL_CLASSES + ('auto',)}, got {model_class!r}")
     rows, version = read_campaign(sweeps)
+    if entries is not None:
+        unknown = sorted(set(entries) - {"slow", "fast"})
+        if unknown or not entries:
+            raise ValueError(f"entries must be a non-empty subset of ('slow', 'fast'), got "
+                             f"{list(entries)!r}")
+        rows = [r for r in rows if r["entry"] in entries]
+        if not rows:
+            raise ValueError(f"the sweeps hold no rows of the entries {list(entries)}")
     curves = ensemble_curves(rows)
     cv = {mc: leave_one_slope_out(curves, mc) for mc in MODEL_CLASSES}
     cv_all = {mc: leave_one_slope_out(curves, mc, (0.0, math.inf)) for mc in MODEL_CLASSES}
@@ -631,6 +678,7 @@ def distill(sweeps: Sequence[str | Path], model_class: str = "auto",
                              "at least three standing slopes of one soil, entry and gravity")
         model_class = min(scored, key=lambda mc: target_score(cv[mc]))
     provenance = {"sweeps": [str(p) for p in sweeps], "code_version": version,
+                  "entries": sorted({r["entry"] for r in rows}),
                   "rows": len(rows), "commit": git_commit(), "date": time.strftime("%Y-%m-%d"),
                   "chosen_by": "target_score: the worse of the leave-one-slope-out mean and "
                                f"max miss over its target {CV_TARGETS}",

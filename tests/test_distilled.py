@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -124,6 +125,25 @@ def test_the_smoother_lies_nearer_the_truth_than_the_noisy_means_it_was_fitted_t
     assert np.mean(miss["smooth"]) < 0.8 * np.mean(miss["table"])
 
 
+def test_the_even_class_is_flat_at_zero_slope_and_nearer_a_noisy_campaigns_truth():
+    # the sinkage is an even function of the slope (the gripper and bed are mirror-symmetric):
+    # the even class is flat at 0 deg by construction, and over six noisy campaigns it lies
+    # nearer the smooth truth than the interpolant through the noisy means
+    truth = truth_mm(1.0, np.arange(0, 35.1, 5.0))
+    miss = {"table": [], "even": []}
+    for seed in range(6):
+        data = campaign(noise=0.06, seed=seed, soils=(("toyoura", (9.81,)),),
+                        ci_rel=4.3 * 0.06)
+        for mc in miss:
+            model = fit(data, mc)
+            got = [1e3 * model.sinkage(66.0, s, soil="toyoura")[0] for s in range(0, 36, 5)]
+            miss[mc].append(np.abs(np.array(got) / truth - 1).mean())
+        even = fit(data, "even")
+        z0, z1 = (even.sinkage(66.0, s, soil="toyoura")[0] for s in (0.0, 1.0))
+        assert abs(z1 / z0 - 1) < 2e-3  # flat: a 1-degree tilt moves it by < 0.2 %
+    assert np.mean(miss["even"]) < 0.8 * np.mean(miss["table"])
+
+
 def test_the_cross_validation_scores_the_envs_loads_only():
     cv = leave_one_slope_out(campaign(soils=(("toyoura", (9.81,)),)), "table")
     assert cv["f_star_range"] == [0.5, 1.5]
@@ -230,6 +250,18 @@ def test_distill_fits_a_campaign_table_and_the_backend_answers_from_it(tmp_path,
     step = DistilledFootstep("toyoura", path=out).footstep(66.0, 12.0, 9.81, speed=0.0)
     assert not step.failed and step.uncertainty_m > 0.0
     assert 1e3 * step.sinkage_m == pytest.approx(truth_mm(1.0, 12.0), rel=0.06)
+
+
+def test_distill_takes_the_entries_it_is_given_and_names_a_bad_one(tmp_path):
+    from sinkenv.distilled import distill
+
+    csv_path = _sweep_csv(tmp_path / "campaign.csv")
+    out = distill([csv_path], "table", tmp_path / "d.json", entries=["slow"])
+    assert json.loads(Path(out["path"]).read_text())["provenance"]["entries"] == ["slow"]
+    with pytest.raises(ValueError, match="no rows of the entries"):
+        distill([csv_path], "table", tmp_path / "d.json", entries=["fast"])
+    with pytest.raises(ValueError, match=r"entries must be a non-empty subset of \('slow', 'fast'\)"):
+        distill([csv_path], "table", tmp_path / "d.json", entries=["medium"])
 
 
 def test_distill_refuses_tables_of_two_code_versions_and_a_missing_model_names_the_command(tmp_path):
