@@ -311,6 +311,31 @@ def test_the_env_steps_on_the_distilled_backend_and_reports_its_uncertainty(mode
             GripperSinkageEnv(**{**kw, **bad})
 
 
+def test_the_nominal_sinkage_can_be_the_distilled_model_on_any_backend(model_on_disk):
+    # an agent trained on the distilled model keeps its soil-ratio input when it is scored on
+    # another backend: the nominal model is an argument of its own
+    from sinkenv.envs.gripper_sinkage import GripperSinkageEnv
+
+    kw = dict(soil="toyoura", gravity="earth", slope_range=(0, 30), load_jitter=0.0,
+              step_speed_range=(0, 0), sinkage_noise=0.0)
+    same = GripperSinkageEnv(backend="distilled", nominal="distilled", **kw)
+    same.reset(seed=0)
+    u = same.unwrapped
+    assert u.nominal_sinkage_mm(0, 0.0) == u.oracle_sinkage_mm(0, 0.0) == \
+        u.model_sinkage_mm(0, 0.0, "toyoura")
+    obs, *_ = same.step(same.action_for(0, 10.0, 0.0))
+    assert obs[-2] == pytest.approx(1.0)  # measured over nominal: the same model, no scatter
+    other = GripperSinkageEnv(backend="bekker", nominal="distilled", **kw)
+    other.reset(seed=0)
+    zb, zd = other.unwrapped.oracle_sinkage_mm(0, 0.0), other.unwrapped.nominal_sinkage_mm(0, 0.0)
+    obs, *_ = other.step(other.action_for(0, 10.0, 0.0))
+    assert zb != zd and obs[-2] == pytest.approx(zb / zd, rel=1e-5)
+    with pytest.raises(ValueError, match="soil must be one of the campaign's"):
+        other.unwrapped.model_sinkage_mm(0, 0.0, "regolith")  # this campaign holds Toyoura only
+    with pytest.raises(ValueError, match=r"nominal must be one of \('bekker', 'distilled'\)"):
+        GripperSinkageEnv(nominal="rft", **kw)
+
+
 def test_bekker_fits_a_campaign_table_with_no_bench_point(tmp_path):
     # the 0-degree ensemble of a per-footprint table, both n and k_phi' from the DEM curve
     from sinkenv.bench.cheap_models import campaign_case, fit_bekker

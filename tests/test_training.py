@@ -100,6 +100,8 @@ def test_reference_planners_order():
     # several times the oracle's, and where it exceeds the gait's tolerance the episode ends
     assert s["model_based"]["mean_abs_error_mm"] > 3 * s["oracle"]["mean_abs_error_mm"]
     assert 0.0 < s["model_based"]["failure_rate"] < 0.5
+    # where the backend is the env's fast model, the informed planner is the oracle
+    assert s["informed"] == {**s["oracle"], "wall_s": s["informed"]["wall_s"]}
     env.close()
 
 

@@ -1,8 +1,8 @@
 """Score the PPO agent against the reference planners on held-out seeds.
 
     python training/evaluate.py --model models/ppo_gripper_sinkage.zip [--episodes 200]
-        [--backend bekker|rft|dem] [--max-footsteps N] [--policies ppo,unaware,...]
-        [--json PATH]
+        [--backend bekker|distilled|rft|dem] [--nominal bekker|distilled] [--max-footsteps N]
+        [--policies ppo,unaware,model_based,oracle,informed] [--json PATH]
 
 Episodes use seeds ``--seed-start`` (default 1 000 000, held out from training and from the
 training-time evaluations) onwards, one per episode, the same for every policy. Printed and
@@ -20,7 +20,9 @@ stops each policy after that many footsteps in all (its last episode is then cut
 return is partial), ``--max-steps`` shortens the episodes, ``--slope-range`` narrows the
 candidate slopes and ``--soil`` fixes the (still hidden) soil; each footstep is logged as it
 completes. The oracle asks the backend for every candidate at 3 speeds (15 runs a footstep):
-leave it out there (``--policies ppo,unaware,model_based``).
+leave it out there and score ``informed`` beside the agent (the fast model of the true soil:
+the oracle's stand-in, one run a footstep; ``--policies ppo,informed``). ``--nominal`` must be
+the nominal model the agent was trained with (its soil-ratio input is measured against it).
 """
 
 from __future__ import annotations
@@ -63,7 +65,7 @@ def evaluate(model: str | None = str(DEFAULT_MODEL), episodes: int = 200, backen
         elif name in PLANNERS:
             policy = PLANNERS[name]
         else:
-            raise ValueError(f"unknown policy {name!r}; choose from {POLICY_ORDER}")
+            raise ValueError(f"unknown policy {name!r}; choose from {('ppo', *PLANNERS)}")
         lg = (lambda msg, n=name: log(f"[{n}] {msg}")) if log is not None else None
         table[name] = run_episodes(env, policy, seeds, max_footsteps=max_footsteps, log=lg).summary()
     env.close()
@@ -99,7 +101,10 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--model", default=str(DEFAULT_MODEL), help="PPO model zip (its _vecnormalize.json beside it)")
     p.add_argument("--episodes", type=int, default=200)
-    p.add_argument("--backend", default="bekker", choices=("bekker", "rft", "dem"))
+    p.add_argument("--backend", default="bekker", choices=("bekker", "distilled", "rft", "dem"))
+    p.add_argument("--nominal", default=None, choices=("bekker", "distilled"),
+                   help="the env's nominal sinkage model: the one the agent was trained with "
+                        "(default: the env's)")
     p.add_argument("--seed-start", type=int, default=TEST_SEED)
     p.add_argument("--policies", default=",".join(POLICY_ORDER))
     p.add_argument("--max-footsteps", type=int, default=None, help="per policy, for slow backends")
@@ -111,6 +116,8 @@ def main(argv=None) -> int:
     p.add_argument("--verbose", action="store_true", help="log every footstep")
     a = p.parse_args(argv)
     env_kwargs = {}
+    if a.nominal is not None:
+        env_kwargs["nominal"] = a.nominal
     if a.max_steps is not None:
         env_kwargs["max_steps"] = a.max_steps
     if a.slope_range is not None:
@@ -118,7 +125,7 @@ def main(argv=None) -> int:
         env_kwargs["slope_range"] = (lo, hi)
     if a.soil is not None:
         env_kwargs.update(soil=a.soil, observe_soil=False)
-    verbose = a.verbose or a.backend != "bekker"
+    verbose = a.verbose or a.backend in ("rft", "dem")
     result = evaluate(a.model, a.episodes, a.backend, a.seed_start,
                       [s.strip() for s in a.policies.split(",") if s.strip()],
                       a.max_footsteps, env_kwargs, log=(lambda m: print(m, flush=True)) if verbose else None)

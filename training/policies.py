@@ -9,6 +9,10 @@ Three planners bracket the PPO agent:
   model's sinkage. It does not know the (hidden) soil.
 - ``oracle``: the same choice with the true sinkage (:meth:`oracle_sinkage_mm`: the backend
   on the true soil, before the measurement scatter). Its error is the scatter alone.
+- ``informed``: the same choice with the env's fast model of the true soil
+  (:meth:`informed_sinkage_mm`). Where the backend is that model it is the oracle; on the
+  ``rft``/``dem`` backends it is the oracle's cheap stand-in (one simulation a footstep, not
+  fifteen): its error there is the fast model's own against the simulation, plus the scatter.
 
 A policy is a callable ``policy(env, obs) -> action``; ``env`` is the (wrapped) Gymnasium env.
 """
@@ -68,7 +72,13 @@ def oracle(env, obs):
     return _plan(env, lambda u, i, s: u.oracle_sinkage_mm(i, s))
 
 
-PLANNERS = {"unaware": unaware, "model_based": model_based, "oracle": oracle}
+def informed(env, obs):
+    """The fast model's best foothold, speed and sinkage on the true soil (knows the soil)."""
+    return _plan(env, lambda u, i, s: u.informed_sinkage_mm(i, s))
+
+
+PLANNERS = {"unaware": unaware, "model_based": model_based, "oracle": oracle,
+            "informed": informed}
 
 
 @dataclass

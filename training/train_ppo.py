@@ -51,6 +51,9 @@ class TrainConfig:
     timesteps: int = 6_500_000  #: environment steps in all
     n_envs: int = 8  #: parallel envs (footsteps per rollout step)
     backend: str = "bekker"  #: sinkage backend of the training envs
+    #: the envs' nominal sinkage model (the agent's soil-ratio input is measured against it;
+    #: evaluate with the same one)
+    nominal: str = "bekker"
     seed: int = 0  #: seed of the algorithm and of the training envs (seed + rank)
     output: str = "models/ppo_gripper_sinkage"  #: path of the model, without .zip
     #: logs, curves, best model, VecNormalize pickle; "" = OUTPUT_run beside the model
@@ -302,7 +305,7 @@ def train(cfg: TrainConfig) -> dict:
     run_dir = Path(cfg.log_dir) if cfg.log_dir else out.with_name(out.name + "_run")
     run_dir.mkdir(parents=True, exist_ok=True)
     out.parent.mkdir(parents=True, exist_ok=True)
-    env_kwargs = {"backend": cfg.backend}
+    env_kwargs = {"backend": cfg.backend, "nominal": cfg.nominal}
     if cfg.vec_env not in ("dummy", "subproc"):
         raise ValueError(f"vec_env must be 'dummy' or 'subproc', got {cfg.vec_env!r}")
     vec_cls = DummyVecEnv if cfg.vec_env == "dummy" else SubprocVecEnv

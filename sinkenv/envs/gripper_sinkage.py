@@ -73,6 +73,36 @@ def _check_flag(name: str, value, allow_none: bool = False):
     return bool(value)
 
 
+#: the fast models the env's nominal sinkage and its planners' helpers can use
+NOMINAL_MODELS = ("bekker", "distilled")
+
+
+class _FastSinkage:
+    """The env's fast model of one soil (``kind`` ``"bekker"`` or ``"distilled"``): the sinkage
+    in mm before the scatter, ``inf`` where that soil's slope fails. Microseconds a call."""
+
+    def __init__(self, kind: str, soil: str):
+        self.soil = soil
+        if kind == "bekker":
+            model = footstep_model("bekker", soil).model
+            self.check = model.check  # warns outside Bekker's fitted range
+
+            def mm(load, slope, g, speed):
+                if model.fails(slope):
+                    return math.inf
+                return 1e3 * model.sinkage(load, slope, g, speed, check=False)
+        else:
+            from sinkenv.distilled import load_distilled
+
+            model = load_distilled()
+            self.check = None  # the env checks the campaign's domain when it is made
+
+            def mm(load, slope, g, speed):
+                z, _, failed = model.sinkage(load, slope, g, speed, soil)
+                return math.inf if failed else 1e3 * z
+        self.mm = mm
+
+
 class GripperSinkageEnv(gym.Env, EzPickle):
     r"""
     ## Description
@@ -133,9 +163,11 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     | K+9       | soil ratio: geometric mean of measured / nominal sinkage so far (clipped)| 0   | 10  | -                         |
     | K+10      | fraction of the episode elapsed, ``t / max_steps``                       | 0   | 1   | -                         |
 
-    The *nominal* sinkage (:meth:`nominal_sinkage_mm`) is the Reece-Bekker model of Toyoura
-    sand at the true gravity, load and speed: what a model-based planner that does not know
-    the soil would expect. The soil ratio averages ``log(measured / nominal)`` over the steps
+    The *nominal* sinkage (:meth:`nominal_sinkage_mm`) is the fast model named by ``nominal``
+    (Reece-Bekker, or the distilled DEM campaign) of Toyoura sand at the true gravity, load and
+    speed: what a model-based planner that does not know the soil would expect. An agent
+    trained with one nominal model must be scored with the same one (on any backend: its
+    soil-ratio input is measured against it). The soil ratio averages ``log(measured / nominal)`` over the steps
     so far on slopes up to 30 deg (steeper, the nominal model nears its failure asymptote and
     the ratio says little), each ratio clipped to [0.1, 10]; it is about 1 on Toyoura and
     0.3 on regolith, and 0 until such a step was taken. On a slope failure the previous
@@ -186,6 +218,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     | `wrist`             | str                | `"rigid"`       | how the `rft`/`dem` palm hangs from the turret: `"rigid"` (welded, the bench as built) or `"universal"` (the study's universal joint at the palm centre) |
     | `pivot_height_mm`   | float              | `0`             | with `wrist="universal"`: the joint this far above the palm centre, [0, 250] mm (`rft`/`dem`) |
     | `wrist_stiffness`   | float              | `0`             | with `wrist="universal"`: a torsional spring on each wrist hinge, [0, 1e5] N m/rad (`rft`/`dem`; 0: the joint free) |
+    | `nominal`           | str                | `"bekker"`      | the fast model of the nominal sinkage and of :meth:`model_sinkage_mm`: `"bekker"` or `"distilled"` (needs `models/distilled_model.json`, and the campaign to hold this env's soils, gravities, slopes, loads and speeds) |
     | `soil`              | str                | `"random"`      | `"toyoura"`, `"regolith"` or `"random"` (drawn per episode) |
     | `gravity`           | str or float       | `"earth"`       | `"earth"`, `"moon"`, `"mars"`, a value in [0.1, 100] m/s^2, or `"random"` (a preset per episode) |
     | `slope_range`       | (float, float)     | `(0, 40)`       | candidate slopes, deg, within [0, 45] |
@@ -218,7 +251,8 @@ class GripperSinkageEnv(gym.Env, EzPickle):
 
     Helpers (through ``env.unwrapped``): :meth:`oracle_sinkage_mm` (the backend's sinkage on
     the true soil before the scatter), :meth:`model_sinkage_mm` (the fast model of a named
-    soil), :meth:`nominal_sinkage_mm` (of Toyoura), :meth:`action_for`.
+    soil), :meth:`informed_sinkage_mm` (of the true soil), :meth:`nominal_sinkage_mm` (of
+    Toyoura), :meth:`action_for`.
 
     ## Rendering
     ``rgb_array`` frames show the MuJoCo gripper on the last footstep's slope, lowered by its
@@ -233,7 +267,8 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                 "render_fps": 4}
 
     def __init__(self, backend: str = "bekker", mount: str = "turret", pivot_height_mm: float = 0.0,
-                 wrist_stiffness: float = 0.0, wrist: str = "rigid", soil: str = "random", gravity: str | float = "earth",
+                 wrist_stiffness: float = 0.0, wrist: str = "rigid", nominal: str = "bekker",
+                 soil: str = "random", gravity: str | float = "earth",
                  slope_range: tuple[float, float] = (0.0, 40.0), robot_mass: float = ROBOT_MASS,
                  legs_in_stance: int = LEGS_IN_STANCE, load_jitter: float = 0.1,
                  step_speed_range: tuple[float, float] = (0.0, 1.0), max_steps: int = 50,
@@ -245,7 +280,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                  render_mode: str | None = None, width: int = 480, height: int = 360):
         EzPickle.__init__(
             self, backend=backend, mount=mount, pivot_height_mm=pivot_height_mm,
-            wrist_stiffness=wrist_stiffness, wrist=wrist, soil=soil,
+            wrist_stiffness=wrist_stiffness, wrist=wrist, nominal=nominal, soil=soil,
             gravity=gravity, slope_range=slope_range,
             robot_mass=robot_mass, legs_in_stance=legs_in_stance, load_jitter=load_jitter,
             step_speed_range=step_speed_range, max_steps=max_steps, n_candidates=n_candidates,
@@ -258,6 +293,8 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         # -- arguments ------------------------------------------------------------------
         if not isinstance(backend, str) or backend not in FOOTSTEP_BACKENDS:
             raise ValueError(f"backend must be one of {FOOTSTEP_BACKENDS}, got {backend!r}")
+        if not isinstance(nominal, str) or nominal not in NOMINAL_MODELS:
+            raise ValueError(f"nominal must be one of {NOMINAL_MODELS}, got {nominal!r}")
         if not isinstance(soil, str) or soil not in SOIL_CHOICES + ("random",):
             raise ValueError(f"soil must be one of {SOIL_CHOICES + ('random',)}, got {soil!r}")
         if isinstance(gravity, str) and gravity.strip().lower() == "random":
@@ -266,6 +303,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
             g = check_range("gravity", gravity_value(gravity), *GRAVITY_LIMIT, "m/s^2")
             self._gravity_choices = (g,)
         self.backend = backend
+        self.nominal = nominal
         pivot, stiffness = check_backend_restraint(backend, mount, wrist, pivot_height_mm or None,
                                                    wrist_stiffness or None,
                                                    pivot_name="pivot_height_mm", pivot_unit="mm",
@@ -316,10 +354,14 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                 f"robot_mass {self.robot_mass:g} kg on legs_in_stance {self.legs_in_stance} puts "
                 f"{max(base) * (1 + j):.4g} N on the foot: it must be at most {LOAD_LIMIT_N:g} N")
 
-        if backend == "distilled":  # every step inside the campaign's domain, or refused here
+        if "distilled" in (backend, nominal):  # every step inside the campaign's domain, or refused
             from sinkenv.distilled import load_distilled
 
-            for s in (SOIL_CHOICES if soil == "random" else (soil,)):
+            # the backend's soils and the nominal one (Toyoura); model_sinkage_mm of a soil the
+            # campaign lacks is refused when it is asked, naming the soil
+            soils = set(SOIL_CHOICES if soil == "random" else (soil,)) if backend == "distilled" else set()
+            soils |= {"toyoura"} if nominal == "distilled" else set()
+            for s in sorted(soils):
                 load_distilled().check_domain(
                     s, self._gravity_choices, self.slope_range,
                     (min(base) * (1.0 - j), max(base) * (1.0 + j)), self.step_speed_range,
@@ -329,10 +371,13 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         # -- sinkage models (no MuJoCo here: bench backends run only when stepped) --------
         self._bekker = backend == "bekker"
         self._lookup = backend == "distilled"  # microseconds, no simulation
-        self._nominal = footstep_model("bekker", "toyoura").model
-        for g in self._gravity_choices:  # warns once here (not per step) outside the fitted range
-            self._nominal.check(max(base) * (1.0 + j), 0.0, g, 0.0)
-        self._models = {s: footstep_model("bekker", s).model for s in SOIL_CHOICES}
+        self._models = {s: _FastSinkage(nominal, s) for s in SOIL_CHOICES}
+        self._nominal_mm = self._models["toyoura"].mm
+        if self._models["toyoura"].check is not None:
+            for g in self._gravity_choices:  # warns once here (not per step) outside the fitted range
+                self._models["toyoura"].check(max(base) * (1.0 + j), 0.0, g, 0.0)
+        self._bekker_models = ({s: footstep_model("bekker", s).model for s in SOIL_CHOICES}
+                               if self._bekker else None)
 
         # -- spaces ---------------------------------------------------------------------
         k = self.n_candidates
@@ -360,7 +405,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         self._t = -1
         self._soil = SOIL_CHOICES[0] if soil == "random" else soil
         self._g = self._gravity_choices[0]
-        self._model = self._models[self._soil]
+        self._model = self._bekker_models[self._soil] if self._bekker else None
         self._slopes: list[float] = [0.0] * k
         self._load = 0.0
         self._scatter = 1.0
@@ -393,7 +438,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
             self._g = self._gravity_choices[int(rng.integers(len(self._gravity_choices)))]
         else:
             self._g = self._gravity_choices[0]
-        self._model = self._models[self._soil]
+        self._model = self._bekker_models[self._soil] if self._bekker else None
         self._base_load = self.robot_mass * self._g / self.legs_in_stance
         if not (PRELOAD <= self._base_load * (1.0 - self.load_jitter)
                 and self._base_load * (1.0 + self.load_jitter) <= LOAD_LIMIT_N):
@@ -502,9 +547,9 @@ class GripperSinkageEnv(gym.Env, EzPickle):
             r_depth = -self.depth_cost * (z if z < cap else cap)
             gait_exceeded = aerr > self.gait_tolerance_mm
             # the soil statistic: log of measured over nominal sinkage on moderate slopes
-            if slope <= RATIO_SLOPE_MAX_DEG and not self._nominal.fails(slope):
-                zn = 1e3 * self._nominal.sinkage(load, slope, g, speed, check=False)
-                if zn > 0.0 and z > 0.0:
+            if slope <= RATIO_SLOPE_MAX_DEG:
+                zn = self._nominal_mm(load, slope, g, speed)
+                if 0.0 < zn < math.inf and z > 0.0:
                     lr = math.log(z / zn)
                     lr = self._lo_ratio if lr < self._lo_ratio else (self._hi_ratio if lr > self._hi_ratio else lr)
                     self._log_ratio_sum += lr
@@ -561,17 +606,22 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         return math.inf if fs.failed else 1e3 * fs.sinkage_m
 
     def model_sinkage_mm(self, candidate_index: int, speed: float, soil: str) -> float:
-        """Sinkage (mm) of the Reece-Bekker model of ``soil`` at the true gravity and this
-        step's load, on candidate ``candidate_index`` at entry ``speed`` (0 .. 1), before the
-        scatter; ``inf`` where that soil's slope would fail. With the ``bekker`` backend and
-        the true soil this is :meth:`oracle_sinkage_mm`."""
+        """Sinkage (mm) of the env's fast model (``nominal``: Reece-Bekker or the distilled
+        campaign) of ``soil`` at the true gravity and this step's load, on candidate
+        ``candidate_index`` at entry ``speed`` (0 .. 1), before the scatter; ``inf`` where that
+        soil's slope would fail. Where the backend is that model and ``soil`` the true one this
+        is :meth:`oracle_sinkage_mm`; on ``rft``/``dem`` it is the oracle's microsecond stand-in."""
         if soil not in self._models:
             raise ValueError(f"soil must be one of {SOIL_CHOICES}, got {soil!r}")
         slope, s = self._candidate(candidate_index, speed)
-        model = self._models[soil]
-        if model.fails(slope):
-            return math.inf
-        return 1e3 * model.sinkage(self._load, slope, self._g, s, check=False)
+        return self._models[soil].mm(self._load, slope, self._g, s)
+
+    def informed_sinkage_mm(self, candidate_index: int, speed: float) -> float:
+        """:meth:`model_sinkage_mm` of the true (possibly hidden) soil: what a planner that knows
+        the soil and trusts the env's fast model expects. On the ``rft``/``dem`` backends it
+        is the oracle's microsecond stand-in (the oracle itself runs the simulation for every
+        candidate)."""
+        return self.model_sinkage_mm(candidate_index, speed, self._soil)
 
     def nominal_sinkage_mm(self, candidate_index: int, speed: float) -> float:
         """:meth:`model_sinkage_mm` of Toyoura sand, the nominal soil: what a model-based
