@@ -79,9 +79,9 @@ def main(argv: list[str] | None = None) -> int:
     for s in slopes:
         d = entry_difference(rows, s, peak)
         if d is not None:
-            ci = f" +- {d['diff_ci_percent']:.1f}" if d["n_beds"] > 1 else " (1 bed)"
+            ci = f" +- {d['diff_ci_percent']:.1f} %" if d["n_beds"] > 1 else " % (no CI)"
             print(f"{s:5g} deg: slow {d['slow_mm']:.2f} mm, fast {d['fast_mm']:.2f} mm, "
-                  f"{d['diff_percent']:+.1f}{ci} % ({d['n_beds']} beds)")
+                  f"{d['diff_percent']:+.1f}{ci} ({d['n_beds']} of the beds)")
     bekker = BekkerModel.calibrated(soil)
     lines = standing + [{"backend": "bekker", "entry": "slow", "soil": soil, "gravity": g,
                          "slope_deg": s, "wrist": "rigid",
@@ -99,7 +99,8 @@ def main(argv: list[str] | None = None) -> int:
     if a.sinkage_vs_slope:
         if not on_bench:
             ap.error("--sinkage-vs-slope draws the bench's soil and planet (Toyoura, Earth) only")
-        every = standing + lines[len(standing):] + cheap_models(slopes)
+        slow = [c for c in standing if c["entry"] == "slow"]  # the bench published the slow entry
+        every = slow + lines[len(standing):] + cheap_models(sorted({c["slope_deg"] for c in slow}))
         p3 = plot_sinkage_vs_slope(every, a.sinkage_vs_slope, failed_slopes=failed,
                                    title="Slow entry, Toyoura: bench, DEM campaign, cheap models")
         print(f"wrote {p3}")

@@ -265,7 +265,7 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
         note = f"{p['backend']}: {p['setting']}"
         if p.get("cv_mean_abs_percent") is not None:
             note += (f"\n(held-out DEM slopes: {p['cv_mean_abs_percent']:.1f} % mean, "
-                     f"{p['cv_max_abs_percent']:.0f} % max)")
+                     f"{p['cv_max_abs_percent']:.1f} % max)")
         dy = -26 if "\n" in note else _label_offset(placed, x, y, 0.5, 6.0, 11)  # two lines: below
         ax.annotate(note, (x, y), textcoords="offset points", xytext=(7, dy), fontsize=8)
     ax.set_xscale("log")
