@@ -185,6 +185,7 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
         peak = f"{float(k[5]):.1f}" if k[5] else "-"
         mean = f"{sum(ok) / len(ok):.2f}" if ok else "-"
         lines.append(f"| {k[0]} | {k[1]} | {k[2]} | {k[3]} | {k[4]:g} | {peak} | {counts} | {mean} |")
+    lines += entries_section(rows)
     lines += ["", "## Slope failures", ""]
     def runout(r: dict) -> str:
         x = r.get("runout_diameters") or runout_from_message(r.get("message") or "")
@@ -195,6 +196,34 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
     lines += ["", "## Errors", ""]
     lines += [f"- `{r['key']}`: {r.get('message') or ''}" for r in status["error"]] or ["None."]
     return "\n".join(lines) + "\n"
+
+
+def entries_section(rows: list[dict]) -> list[str]:
+    """The datasheet's "fast against slow" lines: at each slope of each soil and gravity, the
+    paired difference at the planet's bench peak (:func:`entry_difference`); nothing where no
+    bed has both entries."""
+    from sinkenv.constants import BENCH_PEAK_LOAD
+
+    out = []
+    groups = sorted({(r["soil"], r["gravity"]) for r in rows if r.get("curve")})
+    for soil, gravity in groups:
+        mine = [r for r in rows if r["soil"] == soil and r["gravity"] == gravity]
+        peak = BENCH_PEAK_LOAD * gravity_value(gravity) / gravity_value("earth")
+        for slope in sorted({float(r["slope_deg"]) for r in mine}):
+            d = entry_difference(mine, slope, peak)
+            if d is None:
+                continue
+            ci = f" +- {d['diff_ci_percent']:.1f}" if d["n_beds"] > 1 else " (no CI)"
+            out.append(f"| {soil} | {gravity} | {slope:g} | {d['n_beds']} | {d['slow_mm']:.2f} | "
+                       f"{d['fast_mm']:.2f} | {d['diff_percent']:+.1f}{ci} |")
+    if not out:
+        return []
+    return ["", "## Fast entry against slow", "",
+            "At the planet's bench peak (66 N x g / 9.81), paired by bed (both entries run on the "
+            "same beds): the mean over beds of each bed's fast-minus-slow difference, with its 95 % "
+            "CI over beds (`sinkenv.campaign_table.entry_difference`).", "",
+            "| soil | gravity | slope, deg | beds | slow, mm | fast, mm | fast - slow, % of slow |",
+            "|---|---|---|---|---|---|---|"] + out
 
 
 def datasheet_path(path: Path) -> Path:

@@ -90,3 +90,23 @@ def test_fast_against_slow_is_paired_by_bed_with_its_ci_over_beds():
     assert entry_difference(rows, 0.0, 99.0)["diff_mm"] == pytest.approx(1.5)
     with pytest.raises(ValueError, match="load 120 N is outside the row's curve"):
         entry_difference(rows, 0.0, 120.0)
+
+
+def test_the_datasheet_compares_the_entries_where_a_bed_has_both():
+    from pathlib import Path
+
+    from sinkenv.campaign_table import COLUMNS, datasheet
+
+    def full(r):
+        row = dict.fromkeys(COLUMNS, "")
+        row.update(r, backend="dem", soil="toyoura", gravity="earth", wall_s="1.0",
+                   finished_at="2026-12-21T05:00:00", code_version="v", sinkage_mm="1.0")
+        return row
+
+    rows = [full(_row(e, s, 0, 10.0 + (1.0 if e == "fast" else 0.0) + s)) for e in ("slow", "fast")
+            for s in (0, 1, 2)] + [full(_row("slow", 0, 0, 20.0, slope=5.0))]
+    text = datasheet(rows, Path("t.csv"))
+    assert "## Fast entry against slow" in text
+    assert "| toyoura | earth | 0 | 3 | 11.00 | 12.00 | +9.1 +- 0.0 |" in text
+    assert "| toyoura | earth | 5 |" not in text  # no bed has both entries there
+    assert "## Fast entry against slow" not in datasheet(rows[-1:], Path("t.csv"))
