@@ -1,4 +1,6 @@
 """The pair kernel in blocks (vector lanes) against the scalar reference, pair by pair."""
+import os
+
 import mujoco
 import numba
 import numpy as np
@@ -94,6 +96,8 @@ def test_the_blocked_kernel_matches_on_a_bed_under_a_tool_with_sliding_and_cappe
     assert sliding.sum() > 10 and capped.sum() > 10
 
 
+@pytest.mark.skipif(os.environ.get("NUMBA_CPU_NAME", "host") != "host",
+                    reason="a check of the host build: NUMBA_CPU_NAME names another target")
 def test_the_laws_loop_is_vectorised():
     """The compiler turned the laws' loop into packed (4-lane AVX2 or wider) arithmetic: the
     assembly holds packed square roots (scalar builds have only vsqrtsd / sqrtsd)."""
