@@ -15,6 +15,7 @@ import math
 import time
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 from sinkenv.validation import check_range
 
@@ -76,34 +77,77 @@ class DistilledFootstep:
 
 
 class BenchFootstep:
-    """A MuJoCo bench case per footstep (``rft`` or ``dem``); speed < 0.5 is the slow entry."""
+    """A MuJoCo bench case per footstep (``rft`` or ``dem``); speed < 0.5 is the slow entry.
 
-    def __init__(self, backend: str, soil: str = "toyoura", **case_kw):
+    ``bed_seed``: the DEM bed's seed (default the ensemble's first, 0; the campaign ran beds
+    0, 1 and 2, so a DEM-truth evaluation of a model distilled from it takes another).
+    ``cache`` (default: on for ``dem``, minutes a footstep): keep every finished footstep on
+    disk (``$SINKENV_CACHE_DIR/footsteps``, by a key of its inputs, the DEM code version and
+    this module's source, written atomically), so a long evaluation on this backend resumes:
+    the same footstep on the same code is read back, not rerun (the DEM is deterministic on
+    one machine, README "Scatter and ensembles"). A footstep read back reports its wall time
+    as 0."""
+
+    def __init__(self, backend: str, soil: str = "toyoura", bed_seed: int | None = None,
+                 cache: bool | None = None, **case_kw):
         self.name = backend
         self.soil = soil
+        self.bed_seed = bed_seed
+        self.cache = backend == "dem" if cache is None else bool(cache)
         self.case_kw = case_kw
+
+    def _cache_path(self, load, slope_deg, gravity, entry):
+        import hashlib
+        import json
+
+        from sinkenv.beds import default_cache_dir
+        from sinkenv.io import code_version
+
+        key = json.dumps({"backend": self.name, "soil": self.soil, "bed_seed": self.bed_seed,
+                          "case": {k: self.case_kw[k] for k in sorted(self.case_kw)},
+                          "load": float(load), "slope_deg": float(slope_deg),
+                          "gravity": float(gravity), "entry": entry,
+                          "code": code_version("dem"),
+                          "case_code": hashlib.sha256(Path(__file__).read_bytes()).hexdigest()},
+                         sort_keys=True)
+        digest = hashlib.sha256(key.encode()).hexdigest()[:24]
+        return default_cache_dir().parent / "footsteps" / f"{self.name}_{digest}.json"
 
     def footstep(self, load: float, slope_deg: float, gravity: float = 9.81,
                  speed: float = 0.0) -> Footstep:
+        import json
+
         from sinkenv.bench import BenchCase, DEMSettings
         from sinkenv.errors import SlopeFailure
         from sinkenv.constants import PRELOAD
         from sinkenv.bench.load_law import FastEntry
+        from sinkenv.io import write_json_atomic
 
         t0 = time.perf_counter()
+        entry = "fast" if speed >= 0.5 else "slow"
+        path = self._cache_path(load, slope_deg, gravity, entry) if self.cache else None
+        if path is not None and path.is_file():
+            done = json.loads(path.read_text())
+            return Footstep(math.nan if done["failed"] else done["sinkage_m"], done["failed"],
+                            0.0, self.name)
         # the footstep's zero is the 5 N touch-down and its fast rise the bench's 6.4 N/s at
         # every gravity, as for the bekker backend (the bench scales both with g instead)
-        # one bed (the ensemble's first) and its footprints: a footstep is one sample of the
-        # sand, not a bench figure (those carry their CI over beds)
-        case = BenchCase(slope_deg=slope_deg, entry="fast" if speed >= 0.5 else "slow",
+        # one bed and its footprints: a footstep is one sample of the sand, not a bench
+        # figure (those carry their CI over beds)
+        seed = DEMSettings().seed if self.bed_seed is None else self.bed_seed
+        case = BenchCase(slope_deg=slope_deg, entry=entry,
                          gravity=gravity, backend=self.name, soil=self.soil,
                          peak_load=load, preload=PRELOAD, rate=FastEntry.rate,
-                         dem=DEMSettings(seeds=(DEMSettings().seed,)), **self.case_kw)
+                         dem=DEMSettings(seeds=(seed,)), **self.case_kw)
         try:
             result = case.run()
+            out = Footstep(result.sinkage_m, False, time.perf_counter() - t0, self.name)
         except SlopeFailure:
-            return Footstep(math.nan, True, time.perf_counter() - t0, self.name)
-        return Footstep(result.sinkage_m, False, time.perf_counter() - t0, self.name)
+            out = Footstep(math.nan, True, time.perf_counter() - t0, self.name)
+        if path is not None:
+            write_json_atomic(path, {"sinkage_m": None if out.failed else out.sinkage_m,
+                                     "failed": out.failed, "wall_s": out.wall_s})
+        return out
 
 
 def check_backend_restraint(backend: str, mount: str = "turret", wrist: str = "rigid",
@@ -127,13 +171,14 @@ def check_backend_restraint(backend: str, mount: str = "turret", wrist: str = "r
 
 def footstep_model(backend: str = "bekker", soil: str = "toyoura", mount: str = "turret",
                    pivot_height: float | None = None, wrist_stiffness: float | None = None,
-                   wrist: str = "rigid"):
+                   wrist: str = "rigid", bed_seed: int | None = None):
     """The footstep backend ``backend`` for ``soil`` (cached: one instance per combination).
 
     ``mount``, ``wrist``, ``pivot_height`` (m) and ``wrist_stiffness`` (N m/rad) hold the
     simulated gripper as :class:`sinkenv.bench.BenchCase` does (:mod:`sinkenv.restraint`; the
     default is the bench as built: the turret, the palm welded to it); the closed-form
-    ``bekker`` plate takes the defaults only."""
+    ``bekker`` plate takes the defaults only. ``bed_seed``: the ``dem`` backend's bed
+    (:class:`BenchFootstep`; None: seed 0)."""
     from sinkenv.soils import SOILS
 
     if not isinstance(backend, str) or backend not in FOOTSTEP_BACKENDS:
@@ -142,17 +187,22 @@ def footstep_model(backend: str = "bekker", soil: str = "toyoura", mount: str = 
         raise ValueError(f"soil must be one of {SOILS}, got {soil!r}")
     pivot_height, wrist_stiffness = check_backend_restraint(backend, mount, wrist, pivot_height,
                                                             wrist_stiffness)
-    return _footstep_model(backend, soil, mount, pivot_height, wrist_stiffness, wrist)
+    if bed_seed is not None:
+        if backend != "dem":
+            raise ValueError(f"bed_seed is the dem backend's bed, got backend {backend!r}")
+        if isinstance(bed_seed, bool) or not isinstance(bed_seed, int) or not 0 <= bed_seed < 2**31:
+            raise ValueError(f"bed_seed must be an integer in [0, 2**31), got {bed_seed!r}")
+    return _footstep_model(backend, soil, mount, pivot_height, wrist_stiffness, wrist, bed_seed)
 
 
 @lru_cache(maxsize=None)
 def _footstep_model(backend: str, soil: str, mount: str, pivot_height: float | None,
-                    wrist_stiffness: float | None, wrist: str):
+                    wrist_stiffness: float | None, wrist: str, bed_seed: int | None = None):
     if backend == "bekker":
         return BekkerFootstep(soil)
     if backend == "distilled":
         return DistilledFootstep(soil)
-    return BenchFootstep(backend, soil, mount=mount, pivot_height=pivot_height,
+    return BenchFootstep(backend, soil, bed_seed=bed_seed, mount=mount, pivot_height=pivot_height,
                          wrist_stiffness=wrist_stiffness, wrist=wrist)
 
 

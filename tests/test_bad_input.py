@@ -297,6 +297,12 @@ CASES = [
     pytest.param("api", lambda: footstep_model("rft").footstep(30.0, 10.0, gravity=-1.0), r"gravity",
                  R_GRAVITY, id="api-footstep-rft-gravity-negative"),
     # -- Gymnasium env ------------------------------------------------------------------------
+    pytest.param("env", lambda: _env(nominal="rft"), r"nominal", r"\('bekker', 'distilled'\)",
+                 id="env-nominal-unknown"),
+    pytest.param("env", lambda: _env(bed_seed=3), r"bed_seed", r"the dem backend's bed",
+                 id="env-bed-seed-not-dem"),
+    pytest.param("env", lambda: _env(backend="dem", bed_seed=-1), r"bed_seed",
+                 r"integer in \[0, 2147483647\]", id="env-bed-seed-negative"),
     pytest.param("env", lambda: _env(slope_range=(0, 60)), r"slope_range", R_SLOPE,
                  id="env-slope-range-out-of-range"),
     pytest.param("env", lambda: _env(slope_range=(0, NAN)), r"slope_range", FINITE, id="env-slope-range-nan"),

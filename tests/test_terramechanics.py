@@ -328,3 +328,41 @@ def test_a_soil_fitted_to_its_own_campaign_case_keeps_its_own_rft_xi(monkeypatch
         assert calibrated_xi("regolith") == pytest.approx(0.6 * soil_factor("regolith"))
     finally:
         fitted.load_fast_backends.cache_clear()
+
+
+def test_a_dem_footstep_is_kept_on_disk_and_read_back_on_its_bed(monkeypatch, tmp_path):
+    # a long DEM-truth evaluation resumes: the same footstep on the same code is not rerun
+    import sinkenv.bench as bench
+    from sinkenv.backends import BenchFootstep, footstep_model
+    from sinkenv.errors import SlopeFailure
+
+    runs = []
+
+    class Case:  # a stand-in bench case: records its bed, sinks 1 mm per 10 N, fails past 40 deg
+        def __init__(self, **kw):
+            self.kw = kw
+
+        def run(self):
+            runs.append((self.kw["peak_load"], self.kw["slope_deg"], self.kw["dem"].seeds))
+            if self.kw["slope_deg"] > 40.0:
+                raise SlopeFailure("flows")
+            return type("R", (), {"sinkage_m": 1e-4 * self.kw["peak_load"]})()
+
+    monkeypatch.setattr(bench, "BenchCase", Case)
+    monkeypatch.setenv("SINKENV_CACHE_DIR", str(tmp_path))
+    step = BenchFootstep("dem", "toyoura", bed_seed=10)
+    first = step.footstep(60.0, 10.0)
+    again = step.footstep(60.0, 10.0)
+    assert runs == [(60.0, 10.0, (10,))] and again.sinkage_m == first.sinkage_m == 6e-3
+    assert again.wall_s == 0.0 and len(list((tmp_path / "footsteps").glob("dem_*.json"))) == 1
+    assert step.footstep(60.0, 42.0).failed and step.footstep(60.0, 42.0).failed
+    assert len(runs) == 2  # the failure is kept too
+    BenchFootstep("dem", "toyoura", bed_seed=11).footstep(60.0, 10.0)  # another bed: run
+    assert runs[-1] == (60.0, 10.0, (11,))
+    BenchFootstep("rft", "toyoura").footstep(60.0, 10.0)
+    BenchFootstep("rft", "toyoura").footstep(60.0, 10.0)  # seconds a footstep: not kept
+    assert len(runs) == 5
+    with pytest.raises(ValueError, match="bed_seed is the dem backend's bed"):
+        footstep_model("rft", "toyoura", bed_seed=3)
+    with pytest.raises(ValueError, match=r"bed_seed must be an integer in \[0, 2\*\*31\)"):
+        footstep_model("dem", "toyoura", bed_seed=-1)

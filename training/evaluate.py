@@ -108,6 +108,9 @@ def main(argv=None) -> int:
     p.add_argument("--seed-start", type=int, default=TEST_SEED)
     p.add_argument("--policies", default=",".join(POLICY_ORDER))
     p.add_argument("--max-footsteps", type=int, default=None, help="per policy, for slow backends")
+    p.add_argument("--bed-seed", type=int, default=None,
+                   help="the dem backend's bed (default 0, a bed of the campaign: a DEM-truth "
+                        "evaluation of the distilled model takes another, e.g. 10)")
     p.add_argument("--max-steps", type=int, default=None, help="footsteps per episode (env's max_steps)")
     p.add_argument("--slope-range", default=None, help="LO,HI deg: the candidates' slopes (env's slope_range)")
     p.add_argument("--soil", default=None, choices=("toyoura", "regolith"),
@@ -118,6 +121,8 @@ def main(argv=None) -> int:
     env_kwargs = {}
     if a.nominal is not None:
         env_kwargs["nominal"] = a.nominal
+    if a.bed_seed is not None:
+        env_kwargs["bed_seed"] = a.bed_seed
     if a.max_steps is not None:
         env_kwargs["max_steps"] = a.max_steps
     if a.slope_range is not None:

@@ -218,6 +218,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     | `wrist`             | str                | `"rigid"`       | how the `rft`/`dem` palm hangs from the turret: `"rigid"` (welded, the bench as built) or `"universal"` (the study's universal joint at the palm centre) |
     | `pivot_height_mm`   | float              | `0`             | with `wrist="universal"`: the joint this far above the palm centre, [0, 250] mm (`rft`/`dem`) |
     | `wrist_stiffness`   | float              | `0`             | with `wrist="universal"`: a torsional spring on each wrist hinge, [0, 1e5] N m/rad (`rft`/`dem`; 0: the joint free) |
+    | `bed_seed`          | int or None        | `None`          | with `backend="dem"`: the DEM bed's seed (None: 0, a bed of the campaign; a DEM-truth evaluation of the distilled model takes another); its footsteps are kept on disk, so a long evaluation resumes |
     | `nominal`           | str                | `"bekker"`      | the fast model of the nominal sinkage and of :meth:`model_sinkage_mm`: `"bekker"` or `"distilled"` (needs `models/distilled_model.json`, and the campaign to hold this env's soils, gravities, slopes, loads and speeds) |
     | `soil`              | str                | `"random"`      | `"toyoura"`, `"regolith"` or `"random"` (drawn per episode) |
     | `gravity`           | str or float       | `"earth"`       | `"earth"`, `"moon"`, `"mars"`, a value in [0.1, 100] m/s^2, or `"random"` (a preset per episode) |
@@ -267,7 +268,8 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                 "render_fps": 4}
 
     def __init__(self, backend: str = "bekker", mount: str = "turret", pivot_height_mm: float = 0.0,
-                 wrist_stiffness: float = 0.0, wrist: str = "rigid", nominal: str = "bekker",
+                 wrist_stiffness: float = 0.0, wrist: str = "rigid", bed_seed: int | None = None,
+                 nominal: str = "bekker",
                  soil: str = "random", gravity: str | float = "earth",
                  slope_range: tuple[float, float] = (0.0, 40.0), robot_mass: float = ROBOT_MASS,
                  legs_in_stance: int = LEGS_IN_STANCE, load_jitter: float = 0.1,
@@ -280,7 +282,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                  render_mode: str | None = None, width: int = 480, height: int = 360):
         EzPickle.__init__(
             self, backend=backend, mount=mount, pivot_height_mm=pivot_height_mm,
-            wrist_stiffness=wrist_stiffness, wrist=wrist, nominal=nominal, soil=soil,
+            wrist_stiffness=wrist_stiffness, wrist=wrist, bed_seed=bed_seed, nominal=nominal, soil=soil,
             gravity=gravity, slope_range=slope_range,
             robot_mass=robot_mass, legs_in_stance=legs_in_stance, load_jitter=load_jitter,
             step_speed_range=step_speed_range, max_steps=max_steps, n_candidates=n_candidates,
@@ -309,6 +311,11 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                                                    pivot_name="pivot_height_mm", pivot_unit="mm",
                                                    pivot_scale=1e-3)
         self.mount, self.wrist = mount, wrist
+        if bed_seed is not None:
+            if backend != "dem":
+                raise ValueError(f"bed_seed is the dem backend's bed, got backend {backend!r}")
+            bed_seed = _check_int("bed_seed", bed_seed, 0, 2**31 - 1)
+        self.bed_seed = bed_seed
         self.pivot_height_mm = 0.0 if pivot is None else 1e3 * pivot
         self._pivot_height = pivot  # None: the design's palm centre
         self.wrist_stiffness = 0.0 if stiffness is None else stiffness
@@ -591,7 +598,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         """The ``rft``/``dem`` footstep backend on ``soil``, held by this env's mount, pivot and
         wrist spring."""
         return footstep_model(self.backend, soil, self.mount, self._pivot_height,
-                              self.wrist_stiffness or None, self.wrist)
+                              self.wrist_stiffness or None, self.wrist, self.bed_seed)
 
     def oracle_sinkage_mm(self, candidate_index: int, speed: float) -> float:
         """Sinkage (mm) the backend gives this step on candidate ``candidate_index`` at entry
