@@ -566,3 +566,25 @@ def test_one_rft_footstep_runs_the_mujoco_gripper():  # about 10 s
     _, _, _, _, info = env.step(env.action_for(0, 13.0, 0.0))
     assert info["backend"] == "rft" and not info["failed"]
     assert 5.0 < info["sinkage_mm"] < 30.0 and info["step_wall_s"] > 0.0
+
+
+def test_the_nominal_sinkage_of_each_candidate_can_be_observed_and_sorts_with_its_slope():
+    from training.wrappers import SortedFootholds
+
+    env = gym.make("GripperSinkage-v0", observe_nominal=True, slope_range=(0, 45))
+    u = env.unwrapped
+    k = u.n_candidates
+    assert env.observation_space.shape == (2 * k + 11,)
+    obs, _ = env.reset(seed=3)
+    seen_fail = False
+    for _ in range(20):  # some steps put a candidate past Toyoura's friction angle (40.5 deg)
+        want = [min(u.nominal_sinkage_mm(i, 0.0) / u.max_expected_mm, 2.0) for i in range(k)]
+        assert obs[-k:] == pytest.approx(want, rel=1e-6)
+        seen_fail |= bool(np.any(obs[-k:] == 2.0))
+        obs, *_ = env.step(u.action_for(int(np.argmin(obs[:k])), 10.0, 0.0))
+    assert seen_fail  # a failing candidate reads 2 (its nominal sinkage is infinite)
+    plain = gym.make("GripperSinkage-v0", slope_range=(0, 45))
+    assert plain.reset(seed=3)[0] == pytest.approx(env.reset(seed=3)[0][:k + 11])
+    wrapped = SortedFootholds(gym.make("GripperSinkage-v0", observe_nominal=True))
+    obs, _ = wrapped.reset(seed=1)
+    assert np.all(np.diff(obs[:k]) >= 0) and np.all(np.diff(obs[-k:]) >= 0)  # deeper with slope

@@ -54,6 +54,11 @@ def evaluate(model: str | None = str(DEFAULT_MODEL), episodes: int = 200, backen
 
     torch.set_num_threads(1)
     kwargs = {"backend": backend, **(env_kwargs or {})}
+    if "ppo" in policies and model is not None:  # the agent's own inputs, unless set here
+        from training.train_ppo import ObsNormaliser, stats_path
+
+        for k, v in ObsNormaliser(stats_path(model)).env_kwargs.items():
+            kwargs.setdefault(k, v)
     env = gym.make("GripperSinkage-v0", **kwargs)
     seeds = list(range(seed_start, seed_start + episodes))
     table = {}

@@ -54,6 +54,8 @@ class TrainConfig:
     #: the envs' nominal sinkage model (the agent's soil-ratio input is measured against it;
     #: evaluate with the same one)
     nominal: str = "bekker"
+    #: show the agent each candidate's nominal sinkage (the env's observe_nominal)
+    observe_nominal: bool = False
     seed: int = 0  #: seed of the algorithm and of the training envs (seed + rank)
     output: str = "models/ppo_gripper_sinkage"  #: path of the model, without .zip
     #: logs, curves, best model, VecNormalize pickle; "" = OUTPUT_run beside the model
@@ -132,9 +134,16 @@ def git_commit() -> str:
 
 
 # -- normalisation statistics as JSON (no pickle needed to evaluate) --------------------------
-def save_normalisation(vec_normalize, path: str | os.PathLike, sorted_footholds: bool = False) -> None:
-    """The observation statistics of ``vec_normalize`` (and whether the agent's observation
-    and foothold action go through :class:`training.wrappers.SortedFootholds`) as JSON."""
+#: the env arguments an agent's observation depends on: recorded with its normalisation, and
+#: applied by :func:`training.evaluate.evaluate` (an agent must be scored on the inputs it learnt)
+OBS_ENV_KWARGS = ("nominal", "observe_nominal")
+
+
+def save_normalisation(vec_normalize, path: str | os.PathLike, sorted_footholds: bool = False,
+                       env_kwargs: dict | None = None) -> None:
+    """The observation statistics of ``vec_normalize`` (whether the agent's observation and
+    foothold action go through :class:`training.wrappers.SortedFootholds`, and the env
+    arguments of :data:`OBS_ENV_KWARGS` it was trained with) as JSON."""
     rms = vec_normalize.obs_rms
     Path(path).write_text(json.dumps({
         "obs_mean": np.asarray(rms.mean, dtype=float).tolist(),
@@ -144,6 +153,7 @@ def save_normalisation(vec_normalize, path: str | os.PathLike, sorted_footholds:
         "epsilon": float(vec_normalize.epsilon),
         "norm_obs": bool(vec_normalize.norm_obs),
         "sorted_footholds": bool(sorted_footholds),
+        "env_kwargs": {k: v for k, v in (env_kwargs or {}).items() if k in OBS_ENV_KWARGS},
     }, indent=1) + "\n")
 
 
@@ -157,6 +167,8 @@ class ObsNormaliser:
         self.clip = d["clip_obs"]
         self.enabled = d.get("norm_obs", True)
         self.sorted_footholds = bool(d.get("sorted_footholds", False))
+        #: what the observation was made with (files before it existed: the env's defaults then)
+        self.env_kwargs = dict(d.get("env_kwargs", {}))
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         if not self.enabled:
@@ -183,8 +195,12 @@ def load_agent(model_path: str | os.PathLike, device: str = "cpu"):
     norm = ObsNormaliser(stats_path(model_path))
 
     def ppo(env, obs):
+        if len(obs) != len(norm.mean):
+            raise ValueError(f"the agent {model_path} was trained on {len(norm.mean)} observations "
+                             f"(env {norm.env_kwargs or 'defaults'}); this env gives {len(obs)}")
         if norm.sorted_footholds:
-            obs, perm = sort_obs(obs, env.unwrapped.n_candidates)
+            obs, perm = sort_obs(obs, env.unwrapped.n_candidates,
+                                 bool(getattr(env.unwrapped, "observe_nominal", False)))
         action, _ = model.predict(norm(obs), deterministic=True)
         return unsort_action(action, perm) if norm.sorted_footholds else action
 
@@ -242,14 +258,14 @@ def _eval_callback_class():
     return HeldOutEvalCallback
 
 
-def _save_stats_callback(venv, path, sorted_footholds: bool):
+def _save_stats_callback(venv, path, sorted_footholds: bool, env_kwargs: dict):
     from stable_baselines3.common.callbacks import BaseCallback
 
     class SaveStats(BaseCallback):
         """Saves the normalisation beside EvalCallback's best model, when it saves one."""
 
         def _on_step(self) -> bool:
-            save_normalisation(venv, path, sorted_footholds)
+            save_normalisation(venv, path, sorted_footholds, env_kwargs)
             return True
 
     return SaveStats()
@@ -305,7 +321,8 @@ def train(cfg: TrainConfig) -> dict:
     run_dir = Path(cfg.log_dir) if cfg.log_dir else out.with_name(out.name + "_run")
     run_dir.mkdir(parents=True, exist_ok=True)
     out.parent.mkdir(parents=True, exist_ok=True)
-    env_kwargs = {"backend": cfg.backend, "nominal": cfg.nominal}
+    env_kwargs = {"backend": cfg.backend, "nominal": cfg.nominal,
+                  "observe_nominal": cfg.observe_nominal}
     if cfg.vec_env not in ("dummy", "subproc"):
         raise ValueError(f"vec_env must be 'dummy' or 'subproc', got {cfg.vec_env!r}")
     vec_cls = DummyVecEnv if cfg.vec_env == "dummy" else SubprocVecEnv
@@ -348,7 +365,7 @@ def train(cfg: TrainConfig) -> dict:
     eval_cb = _eval_callback_class()(
         eval_env, eval_seed=EVAL_SEED, csv_path=str(run_dir / "eval.csv"),
         callback_on_new_best=_save_stats_callback(venv, run_dir / "best_model_vecnormalize.json",
-                                                  cfg.sorted_footholds),
+                                                  cfg.sorted_footholds, env_kwargs),
         n_eval_episodes=cfg.eval_episodes, eval_freq=max(cfg.eval_freq // cfg.n_envs, 1),
         log_path=str(run_dir), best_model_save_path=str(run_dir), deterministic=True,
         verbose=cfg.verbose)
@@ -367,7 +384,7 @@ def train(cfg: TrainConfig) -> dict:
 
     model.save(str(out))
     venv.save(str(run_dir / "vecnormalize.pkl"))
-    save_normalisation(venv, stats_path(str(out) + ".zip"), cfg.sorted_footholds)
+    save_normalisation(venv, stats_path(str(out) + ".zip"), cfg.sorted_footholds, env_kwargs)
     summary = {"model": str(out) + ".zip", "stats": str(stats_path(str(out) + ".zip")),
                "run_dir": str(run_dir), "timesteps": int(model.num_timesteps), "train_wall_s": wall,
                "steps_per_s": model.num_timesteps / wall, "torch_threads": torch.get_num_threads(),

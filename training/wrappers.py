@@ -15,13 +15,17 @@ import gymnasium as gym
 import numpy as np
 
 
-def sort_obs(obs: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+def sort_obs(obs: np.ndarray, k: int, tail: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """``(observation with the first k entries sorted ascending, permutation)``;
-    ``perm[rank]`` is the env's candidate index of that rank (stable for ties)."""
+    ``perm[rank]`` is the env's candidate index of that rank (stable for ties). ``tail``: the
+    last k entries are per-candidate too (the env's ``observe_nominal``) and follow the same
+    permutation."""
     obs = np.asarray(obs, dtype=np.float32)
     perm = np.argsort(obs[:k], kind="stable")
     out = obs.copy()
     out[:k] = obs[:k][perm]
+    if tail:
+        out[-k:] = obs[-k:][perm]
     return out, perm
 
 
@@ -41,16 +45,17 @@ class SortedFootholds(gym.Wrapper):
     def __init__(self, env: gym.Env):
         super().__init__(env)
         self._k = int(env.unwrapped.n_candidates)
+        self._tail = bool(getattr(env.unwrapped, "observe_nominal", False))
         self._perm = np.arange(self._k)
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
-        obs, self._perm = sort_obs(obs, self._k)
+        obs, self._perm = sort_obs(obs, self._k, self._tail)
         return obs, info
 
     def step(self, action):
         obs, r, term, trunc, info = self.env.step(unsort_action(action, self._perm))
-        obs, self._perm = sort_obs(obs, self._k)
+        obs, self._perm = sort_obs(obs, self._k, self._tail)
         return obs, r, term, trunc, info
 
 

@@ -144,7 +144,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
 
     ## Observation Space
     The observation space is a `Box(low, high, (K + 11,), float32)` with ``K = n_candidates``
-    (16 by default). Lengths are normalised by ``max_expected_mm`` (60 mm by default), slopes
+    (16 by default; ``2 K + 11`` with ``observe_nominal``). Lengths are normalised by ``max_expected_mm`` (60 mm by default), slopes
     by 45 deg, the load by the bench's 66 N, gravity by Earth's 9.81 m/s^2. The "previous"
     entries are 0 at the start of an episode.
 
@@ -162,6 +162,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     | K+8       | previous step speed                                                      | 0   | 1   | -                         |
     | K+9       | soil ratio: geometric mean of measured / nominal sinkage so far (clipped)| 0   | 10  | -                         |
     | K+10      | fraction of the episode elapsed, ``t / max_steps``                       | 0   | 1   | -                         |
+    | K+11 ..   | with ``observe_nominal``: nominal sinkage of candidate k at the slow entry, / max_expected_mm (clipped; 2 where Toyoura fails) | 0 | 2 | mm |
 
     The *nominal* sinkage (:meth:`nominal_sinkage_mm`) is the fast model named by ``nominal``
     (Reece-Bekker, or the distilled DEM campaign) of Toyoura sand at the true gravity, load and
@@ -234,6 +235,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     | `sinkage_noise`     | float              | `0.05`          | sigma of the lognormal sinkage scatter, [0, 1] |
     | `observe_soil`      | bool or None       | `None`          | show the soil one-hot; None: shown unless `soil="random"` |
     | `observe_gravity`   | bool               | `True`          | show the gravity |
+    | `observe_nominal`   | bool               | `False`         | append each candidate's nominal sinkage (slow entry) to the observation |
     | `error_scale_mm`    | float              | `5`             | sinkage error costing 1, mm |
     | `depth_cost`        | float              | `0.02`          | cost per mm of sinkage |
     | `slow_cost`         | float              | `0.05`          | cost of the slowest step |
@@ -277,6 +279,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                  n_candidates: int = 5, max_expected_mm: float = 60.0,
                  gait_tolerance_mm: float = 8.0, sinkage_noise: float = 0.05,
                  observe_soil: bool | None = None, observe_gravity: bool = True,
+                 observe_nominal: bool = False,
                  error_scale_mm: float = 5.0, depth_cost: float = 0.02, slow_cost: float = 0.05,
                  progress_reward: float = 1.0, failure_penalty: float = 10.0,
                  render_mode: str | None = None, width: int = 480, height: int = 360):
@@ -288,6 +291,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
             step_speed_range=step_speed_range, max_steps=max_steps, n_candidates=n_candidates,
             max_expected_mm=max_expected_mm, gait_tolerance_mm=gait_tolerance_mm,
             sinkage_noise=sinkage_noise, observe_soil=observe_soil, observe_gravity=observe_gravity,
+            observe_nominal=observe_nominal,
             error_scale_mm=error_scale_mm, depth_cost=depth_cost, slow_cost=slow_cost,
             progress_reward=progress_reward, failure_penalty=failure_penalty,
             render_mode=render_mode, width=width, height=height)
@@ -334,6 +338,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         observe_soil = _check_flag("observe_soil", observe_soil, allow_none=True)
         self.observe_soil = (soil != "random") if observe_soil is None else observe_soil
         self.observe_gravity = _check_flag("observe_gravity", observe_gravity)
+        self.observe_nominal = _check_flag("observe_nominal", observe_nominal)
         self.error_scale_mm = check_range("error_scale_mm", error_scale_mm, 1e-3, 1e6, "mm")
         self.depth_cost = check_range("depth_cost", depth_cost, 0.0, 1e3, "per mm")
         self.slow_cost = check_range("slow_cost", slow_cost, 0.0, 1e3)
@@ -389,12 +394,14 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         # -- spaces ---------------------------------------------------------------------
         k = self.n_candidates
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
-        low = np.zeros(k + 11, dtype=np.float32)
-        high = np.ones(k + 11, dtype=np.float32)
+        n_obs = k + 11 + (k if self.observe_nominal else 0)
+        low = np.zeros(n_obs, dtype=np.float32)
+        high = np.ones(n_obs, dtype=np.float32)
         high[k], high[k + 1] = 16.0, 11.0
         high[k + 4] = 2.0
         low[k + 6], high[k + 6] = -10.0, 10.0
         high[k + 9] = 10.0
+        high[k + 11:] = 2.0
         self.observation_space = spaces.Box(low, high, dtype=np.float32)
 
         # precomputed constants of the hot path
@@ -489,12 +496,16 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         self._load = self._base_load * (1.0 + self.load_jitter * (2.0 * u[b + k] - 1.0))
         self._scatter = math.exp(self.sinkage_noise * self._blk_z[i])
         self._blk_i = i + 1
+        if self.observe_nominal:  # each candidate's nominal sinkage, slow entry (2: it fails)
+            nom, load, g, inv = self._nominal_mm, self._load, self._g, self._inv_exp
+            self._nom_obs = [min(nom(load, x, g, 0.0) * inv, 2.0) for x in self._slopes]
 
     def _obs(self) -> np.ndarray:
         s = self._slopes
         return np.array([x / 45.0 for x in s] + [
             self._load / BENCH_PEAK_LOAD, self._g_obs, self._soil_obs[0], self._soil_obs[1],
-            *self._prev, self._ratio, self._t * self._inv_steps], dtype=np.float32)
+            *self._prev, self._ratio, self._t * self._inv_steps]
+            + (self._nom_obs if self.observe_nominal else []), dtype=np.float32)
 
     def step(self, action):
         if self._t < 0:
