@@ -310,6 +310,43 @@ class DistilledSinkage:
             c += w * (ck if ck == ck else 0.0)
         return m, math.hypot(c, self.relative_error * m), False
 
+    def slow_row_mm(self, load: float, slopes: Sequence[float], gravity: float,
+                    soil: str) -> list[float]:
+        """The slow-entry sinkage (mm, before any scatter; ``inf`` where the slope fails) at
+        one ``load`` and ``gravity`` on each of ``slopes``: the env's per-candidate nominal
+        sinkage, several lookups sharing their load and gravity work. The load and gravity
+        must lie in the campaign's domain (the env checks them when it is made); a slope
+        between the last standing campaign slope and the failure takes the standing value,
+        silently (an observation, not a prediction to warn about)."""
+        gs = self._gs.get((soil, "slow"))
+        if gs is None:
+            raise ValueError(f"soil must be one of the campaign's {self._soils} with its slow "
+                             f"entry, got {soil!r}")
+        g = min(max(float(gravity), gs[0]), gs[-1])
+        k = bisect.bisect_left(gs, g)
+        if k < len(gs) and gs[k] == g:
+            pairs = ((1.0, gs[k]),)
+        else:
+            t = (math.log(g) - math.log(gs[k - 1])) / (math.log(gs[k]) - math.log(gs[k - 1]))
+            pairs = ((1.0 - t, gs[k - 1]), (t, gs[k]))
+        f_star = float(load) / peak_load(g)
+        out = [0.0] * len(slopes)
+        for w, gk in pairs:
+            sheet = self._by[(soil, "slow", gk)]
+            fail, top = sheet.fail_from_deg, sheet.campaign_slopes[-1]
+            j, tf = _cell(sheet.f_star, f_star)
+            uf = 1.0 - tf
+            table, grid, n = sheet.mean_mm, sheet.slopes, len(sheet.slopes)
+            for q, slope in enumerate(slopes):
+                if fail is not None and slope >= fail:
+                    out[q] = math.inf
+                    continue
+                i, ts = _cell(grid, slope if slope < top else top)
+                a, b = table[i], table[i + 1 if n > 1 else i]
+                out[q] += w * ((1.0 - ts) * (uf * a[j] + tf * a[j + 1])
+                               + ts * (uf * b[j] + tf * b[j + 1]))
+        return out
+
     def check_domain(self, soil: str, gravities: Sequence[float], slope_range: tuple[float, float],
                      load_range: tuple[float, float], speed_range: tuple[float, float],
                      names: dict[str, str] | None = None) -> None:

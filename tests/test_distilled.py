@@ -87,6 +87,21 @@ def test_a_gravity_between_the_campaigns_interpolates_in_log_g(model):
     assert z == pytest.approx(truth_mm(1.0, 12.0, g), rel=0.06)
 
 
+def test_a_row_of_slopes_answers_what_each_lookup_answers(model):
+    # the env's per-candidate nominal sinkage: several slopes at one load and gravity at once
+    slopes = [0.0, 3.3, 12.0, 29.9, 35.0]
+    for soil, g in (("toyoura", 9.81), ("regolith", 9.81), ("regolith", 2.5)):
+        row = model.slow_row_mm(40.0 * g / 9.81, slopes, g, soil)
+        one = [1e3 * model.sinkage(40.0 * g / 9.81, x, g, 0.0, soil)[0] for x in slopes]
+        assert row == pytest.approx(one, rel=1e-12)
+    failing = fit(campaign(failed_from=30), "table")
+    row = failing.slow_row_mm(40.0, [10.0, 27.0, 33.0], 9.81, "toyoura")
+    assert row[0] < row[1] < math.inf and row[2] == math.inf  # fails from 27.5 deg on
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the lookup warns between 25 and 27.5 deg; the row does not
+        assert row[1] == pytest.approx(1e3 * failing.sinkage(40.0, 27.0, 9.81, 0.0, "toyoura")[0])
+
+
 def test_an_entry_speed_between_slow_and_fast_lies_between_them(model):
     slow, fast = (model.sinkage(50.0, 20.0, 9.81, s, "toyoura")[0] for s in (0.0, 1.0))
     mid = model.sinkage(50.0, 20.0, 9.81, 0.5, "toyoura")[0]

@@ -100,7 +100,16 @@ class _FastSinkage:
             def mm(load, slope, g, speed):
                 z, _, failed = model.sinkage(load, slope, g, speed, soil)
                 return math.inf if failed else 1e3 * z
+
+            def row(load, slopes, g):
+                return model.slow_row_mm(load, slopes, g, soil)
+        if kind == "bekker":
+            def row(load, slopes, g):
+                return [mm(load, x, g, 0.0) for x in slopes]
         self.mm = mm
+        #: the slow-entry sinkage of several slopes at one load and gravity, mm (the
+        #: observation's per-candidate nominal sinkage)
+        self.slow_row_mm = row
 
 
 class GripperSinkageEnv(gym.Env, EzPickle):
@@ -385,6 +394,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         self._lookup = backend == "distilled"  # microseconds, no simulation
         self._models = {s: _FastSinkage(nominal, s) for s in SOIL_CHOICES}
         self._nominal_mm = self._models["toyoura"].mm
+        self._nominal_row = self._models["toyoura"].slow_row_mm
         if self._models["toyoura"].check is not None:
             for g in self._gravity_choices:  # warns once here (not per step) outside the fitted range
                 self._models["toyoura"].check(max(base) * (1.0 + j), 0.0, g, 0.0)
@@ -497,8 +507,9 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         self._scatter = math.exp(self.sinkage_noise * self._blk_z[i])
         self._blk_i = i + 1
         if self.observe_nominal:  # each candidate's nominal sinkage, slow entry (2: it fails)
-            nom, load, g, inv = self._nominal_mm, self._load, self._g, self._inv_exp
-            self._nom_obs = [min(nom(load, x, g, 0.0) * inv, 2.0) for x in self._slopes]
+            inv = self._inv_exp
+            self._nom_obs = [min(z * inv, 2.0) for z in
+                             self._nominal_row(self._load, self._slopes, self._g)]
 
     def _obs(self) -> np.ndarray:
         s = self._slopes
