@@ -180,3 +180,23 @@ def test_seeds_trains_each_seed_reports_mean_and_sd_resumes_and_ships(tmp_path, 
     monkeypatch.setattr(seeds, "train", lambda cfg: trained.append(cfg.seed) or pytest.fail("retrained"))
     assert seeds.main(["--seeds", "0,1"] + tiny) == 0
     assert trained == []
+
+
+def test_the_relative_action_states_the_nominal_sinkage_times_its_ratio():
+    from training.wrappers import RELATIVE_RANGE, NominalRelative, agent_wrapper
+
+    env = NominalRelative(gym.make("GripperSinkage-v0", sinkage_noise=0.0, soil="toyoura"))
+    env.reset(seed=0)
+    u = env.unwrapped
+    for a in ([-0.5, 0.0, 1.0], [0.9, 0.5, -1.0], [0.1, -1.0, 0.3]):
+        i, _, speed = u.decode_action(np.array(a, dtype=np.float32))
+        want = u.nominal_sinkage_mm(i, speed) * RELATIVE_RANGE ** a[1]
+        _, _, _, _, info = env.step(np.array(a, dtype=np.float32))
+        assert info["candidate"] == i and info["speed"] == pytest.approx(speed)
+        assert info["expected_mm"] == pytest.approx(min(want, u.max_expected_mm), rel=1e-5)
+        if a[1] == 0.0:  # Toyoura's own model, no scatter: a ratio of 1 is exact
+            assert info["error_mm"] == pytest.approx(0.0, abs=1e-4)
+        env.reset(seed=1)
+    assert agent_wrapper(False, False) is None
+    both = agent_wrapper(True, True)(gym.make("GripperSinkage-v0"))
+    assert type(both).__name__ == "SortedFootholds" and type(both.env).__name__ == "NominalRelative"

@@ -56,6 +56,9 @@ class TrainConfig:
     nominal: str = "bekker"
     #: show the agent each candidate's nominal sinkage (the env's observe_nominal)
     observe_nominal: bool = False
+    #: the expected-sinkage action as a ratio to the chosen foothold's nominal sinkage
+    #: (training.wrappers.NominalRelative)
+    nominal_relative: bool = False
     seed: int = 0  #: seed of the algorithm and of the training envs (seed + rank)
     output: str = "models/ppo_gripper_sinkage"  #: path of the model, without .zip
     #: logs, curves, best model, VecNormalize pickle; "" = OUTPUT_run beside the model
@@ -140,7 +143,7 @@ OBS_ENV_KWARGS = ("nominal", "observe_nominal")
 
 
 def save_normalisation(vec_normalize, path: str | os.PathLike, sorted_footholds: bool = False,
-                       env_kwargs: dict | None = None) -> None:
+                       env_kwargs: dict | None = None, nominal_relative: bool = False) -> None:
     """The observation statistics of ``vec_normalize`` (whether the agent's observation and
     foothold action go through :class:`training.wrappers.SortedFootholds`, and the env
     arguments of :data:`OBS_ENV_KWARGS` it was trained with) as JSON."""
@@ -153,6 +156,7 @@ def save_normalisation(vec_normalize, path: str | os.PathLike, sorted_footholds:
         "epsilon": float(vec_normalize.epsilon),
         "norm_obs": bool(vec_normalize.norm_obs),
         "sorted_footholds": bool(sorted_footholds),
+        "nominal_relative": bool(nominal_relative),
         "env_kwargs": {k: v for k, v in (env_kwargs or {}).items() if k in OBS_ENV_KWARGS},
     }, indent=1) + "\n")
 
@@ -167,6 +171,7 @@ class ObsNormaliser:
         self.clip = d["clip_obs"]
         self.enabled = d.get("norm_obs", True)
         self.sorted_footholds = bool(d.get("sorted_footholds", False))
+        self.nominal_relative = bool(d.get("nominal_relative", False))
         #: what the observation was made with (files before it existed: the env's defaults then)
         self.env_kwargs = dict(d.get("env_kwargs", {}))
 
@@ -189,7 +194,7 @@ def load_agent(model_path: str | os.PathLike, device: str = "cpu"):
     PPO model. Reads ``model_path`` and its ``_vecnormalize.json`` beside it."""
     from stable_baselines3 import PPO
 
-    from training.wrappers import sort_obs, unsort_action
+    from training.wrappers import relative_to_absolute, sort_obs, unsort_action
 
     model = PPO.load(str(model_path), device=device)
     norm = ObsNormaliser(stats_path(model_path))
@@ -202,7 +207,8 @@ def load_agent(model_path: str | os.PathLike, device: str = "cpu"):
             obs, perm = sort_obs(obs, env.unwrapped.n_candidates,
                                  bool(getattr(env.unwrapped, "observe_nominal", False)))
         action, _ = model.predict(norm(obs), deterministic=True)
-        return unsort_action(action, perm) if norm.sorted_footholds else action
+        action = unsort_action(action, perm) if norm.sorted_footholds else action
+        return relative_to_absolute(action, env) if norm.nominal_relative else action
 
     return ppo, model
 
@@ -258,14 +264,15 @@ def _eval_callback_class():
     return HeldOutEvalCallback
 
 
-def _save_stats_callback(venv, path, sorted_footholds: bool, env_kwargs: dict):
+def _save_stats_callback(venv, path, sorted_footholds: bool, env_kwargs: dict,
+                         nominal_relative: bool):
     from stable_baselines3.common.callbacks import BaseCallback
 
     class SaveStats(BaseCallback):
         """Saves the normalisation beside EvalCallback's best model, when it saves one."""
 
         def _on_step(self) -> bool:
-            save_normalisation(venv, path, sorted_footholds, env_kwargs)
+            save_normalisation(venv, path, sorted_footholds, env_kwargs, nominal_relative)
             return True
 
     return SaveStats()
@@ -328,9 +335,9 @@ def train(cfg: TrainConfig) -> dict:
     vec_cls = DummyVecEnv if cfg.vec_env == "dummy" else SubprocVecEnv
     import gymnasium as gym
 
-    from training.wrappers import GaitCurriculum, SortedFootholds
+    from training.wrappers import GaitCurriculum, agent_wrapper
 
-    wrapper = SortedFootholds if cfg.sorted_footholds else None
+    wrapper = agent_wrapper(cfg.sorted_footholds, cfg.nominal_relative)
     curriculum = cfg.curriculum_frac > 0.0
 
     def make_train_env(**kwargs):
@@ -365,7 +372,8 @@ def train(cfg: TrainConfig) -> dict:
     eval_cb = _eval_callback_class()(
         eval_env, eval_seed=EVAL_SEED, csv_path=str(run_dir / "eval.csv"),
         callback_on_new_best=_save_stats_callback(venv, run_dir / "best_model_vecnormalize.json",
-                                                  cfg.sorted_footholds, env_kwargs),
+                                                  cfg.sorted_footholds, env_kwargs,
+                                                  cfg.nominal_relative),
         n_eval_episodes=cfg.eval_episodes, eval_freq=max(cfg.eval_freq // cfg.n_envs, 1),
         log_path=str(run_dir), best_model_save_path=str(run_dir), deterministic=True,
         verbose=cfg.verbose)
@@ -384,7 +392,8 @@ def train(cfg: TrainConfig) -> dict:
 
     model.save(str(out))
     venv.save(str(run_dir / "vecnormalize.pkl"))
-    save_normalisation(venv, stats_path(str(out) + ".zip"), cfg.sorted_footholds, env_kwargs)
+    save_normalisation(venv, stats_path(str(out) + ".zip"), cfg.sorted_footholds, env_kwargs,
+                       cfg.nominal_relative)
     summary = {"model": str(out) + ".zip", "stats": str(stats_path(str(out) + ".zip")),
                "run_dir": str(run_dir), "timesteps": int(model.num_timesteps), "train_wall_s": wall,
                "steps_per_s": model.num_timesteps / wall, "torch_threads": torch.get_num_threads(),

@@ -59,6 +59,50 @@ class SortedFootholds(gym.Wrapper):
         return obs, r, term, trunc, info
 
 
+#: the ratio range of :class:`NominalRelative`'s expected-sinkage action: nominal / R to x R
+RELATIVE_RANGE = 3.0
+
+
+def relative_to_absolute(action: np.ndarray, env) -> np.ndarray:
+    """The env's action for an agent's action whose expected-sinkage entry is a ratio to the
+    nominal sinkage of the foothold and speed it chose: ``nominal x R**a1`` (R =
+    :data:`RELATIVE_RANGE`), the foothold and speed unchanged. Where the nominal model fails
+    the slope, the largest expected sinkage."""
+    u = env.unwrapped
+    a = np.asarray(action, dtype=np.float32).copy()
+    idx, _, speed = u.decode_action(a)
+    a1 = float(np.clip(a[1], -1.0, 1.0))
+    z = u.nominal_sinkage_mm(idx, speed) * RELATIVE_RANGE ** a1
+    a[1] = u.action_for(idx, z, speed)[1]
+    return a
+
+
+class NominalRelative(gym.Wrapper):
+    """The expected-sinkage action as a ratio to the nominal model's sinkage of the chosen
+    foothold and speed (:func:`relative_to_absolute`). The agent then learns a correction
+    (the soil's, and where the model is off) rather than the sinkage itself: on a steep
+    foothold it rarely steps on, the nominal model carries the depth and the agent's ratio
+    carries over from the footholds it knows."""
+
+    def step(self, action):
+        return self.env.step(relative_to_absolute(action, self.env))
+
+
+def agent_wrapper(sorted_footholds: bool, nominal_relative: bool):
+    """The agent's input/output layer as one ``wrapper_class`` (None: the bare env):
+    :class:`NominalRelative` inside, :class:`SortedFootholds` outside (the rank is mapped to
+    a candidate before the ratio is read against its nominal sinkage)."""
+    if not (sorted_footholds or nominal_relative):
+        return None
+
+    def wrap(env: gym.Env) -> gym.Env:
+        if nominal_relative:
+            env = NominalRelative(env)
+        return SortedFootholds(env) if sorted_footholds else env
+
+    return wrap
+
+
 class GaitCurriculum(gym.Wrapper):
     """Training only: while ``soft`` is True, a footstep whose error exceeds the gait tolerance
     does not end the episode (its reward, with the -10 penalty and no progress reward, is

@@ -264,7 +264,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
     Helpers (through ``env.unwrapped``): :meth:`oracle_sinkage_mm` (the backend's sinkage on
     the true soil before the scatter), :meth:`model_sinkage_mm` (the fast model of a named
     soil), :meth:`informed_sinkage_mm` (of the true soil), :meth:`nominal_sinkage_mm` (of
-    Toyoura), :meth:`action_for`.
+    Toyoura), :meth:`action_for` and its inverse :meth:`decode_action`.
 
     ## Rendering
     ``rgb_array`` frames show the MuJoCo gripper on the last footstep's slope, lowered by its
@@ -656,6 +656,13 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         """:meth:`model_sinkage_mm` of Toyoura sand, the nominal soil: what a model-based
         planner that does not know the soil expects (``inf`` where Toyoura would fail)."""
         return self.model_sinkage_mm(candidate_index, speed, "toyoura")
+
+    def decode_action(self, action) -> tuple[int, float, float]:
+        """(candidate index, expected sinkage mm, speed) that ``action`` means (clipped to the
+        action space, as :meth:`step` reads it)."""
+        a0, a1, a2 = (min(max(float(x), -1.0), 1.0) for x in np.asarray(action, dtype=float))
+        idx = min(int((a0 + 1.0) * 0.5 * self._k), self._k - 1)
+        return idx, (a1 + 1.0) * self._exp_scale, self._s_lo + (a2 + 1.0) * 0.5 * self._s_span
 
     def action_for(self, candidate_index: int, expected_mm: float, speed: float) -> np.ndarray:
         """The action choosing ``candidate_index``, expecting ``expected_mm`` (clipped to
