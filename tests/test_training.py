@@ -139,7 +139,9 @@ def test_zoo_hyperparameters_match_config():
     pk = eval(h["policy_kwargs"], {"dict": dict})
     assert pk == {"net_arch": c.net_arch, "log_std_init": c.log_std_init}
     assert h["n_timesteps"] == c.timesteps
-    assert h["env_wrapper"] == ("training.wrappers.SortedFootholds" if c.sorted_footholds else None)
+    assert h["env_wrapper"] == (["training.wrappers.NominalRelative"] * c.nominal_relative
+                                + ["training.wrappers.SortedFootholds"] * c.sorted_footholds)
+    assert c.observe_nominal  # the zoo's command line gives it: --env-kwargs observe_nominal:True
     assert eval(h["normalize"]) == {"norm_obs": c.norm_obs, "norm_reward": c.norm_reward, "clip_obs": c.clip_obs}
 
 
@@ -149,7 +151,8 @@ def test_rl_zoo3_trains_a_few_hundred_steps(tmp_path):
     cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "sinkenv:GripperSinkage-v0",
            "--gym-packages", "sinkenv", "--conf-file", str(ROOT / "training" / "hyperparams" / "ppo.yml"),
            "-n", "512", "-f", str(tmp_path), "--seed", "0", "--eval-freq", "-1", "--device", "cpu",
-           "--hyperparams", "n_envs:2", "n_steps:128", "batch_size:64", "n_epochs:1"]
+           "--hyperparams", "n_envs:2", "n_steps:128", "batch_size:64", "n_epochs:1",
+           "--env-kwargs", "observe_nominal:True"]
     env = {**__import__("os").environ, "OMP_NUM_THREADS": "1"}
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=ROOT, env=env)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]

@@ -55,10 +55,11 @@ class TrainConfig:
     #: evaluate with the same one)
     nominal: str = "bekker"
     #: show the agent each candidate's nominal sinkage (the env's observe_nominal)
-    observe_nominal: bool = False
+    observe_nominal: bool = True
     #: the expected-sinkage action as a ratio to the chosen foothold's nominal sinkage
-    #: (training.wrappers.NominalRelative)
-    nominal_relative: bool = False
+    #: (training.wrappers.NominalRelative): with both, no failed episode in 200 where the
+    #: agent predicting the depth itself failed 1.5 % (docs/training.md)
+    nominal_relative: bool = True
     seed: int = 0  #: seed of the algorithm and of the training envs (seed + rank)
     output: str = "models/ppo_gripper_sinkage"  #: path of the model, without .zip
     #: logs, curves, best model, VecNormalize pickle; "" = OUTPUT_run beside the model

@@ -1,7 +1,8 @@
 # rl-zoo3 hyperparameters of the baseline PPO agent: training/train_ppo.py's TrainConfig
 # defaults, run from the repository root (so that `training` is importable):
 #   python -m rl_zoo3.train --algo ppo --env sinkenv:GripperSinkage-v0 --gym-packages sinkenv \
-#       --conf-file training/hyperparams/ppo.yml
+#       --conf-file training/hyperparams/ppo.yml --env-kwargs observe_nominal:True
+# (the zoo takes env arguments on its command line only: train_ppo.py's observe_nominal)
 # Differences from train_ppo.py: the zoo's linear schedule decays to 0 (train_ppo: to 10 %),
 # the zoo has no per-dimension initial log std (train_ppo starts the foothold action at
 # log std 0, the others at -2), no 15-minute wall-clock stop, and its own EvalCallback seeds.
@@ -11,7 +12,9 @@ sinkenv:GripperSinkage-v0: &gripper_sinkage
   n_envs: 8
   n_timesteps: !!float 6.5e6
   policy: 'MlpPolicy'
-  env_wrapper: training.wrappers.SortedFootholds
+  env_wrapper:
+    - training.wrappers.NominalRelative
+    - training.wrappers.SortedFootholds
   normalize: "{'norm_obs': True, 'norm_reward': True, 'clip_obs': 10.0}"
   n_steps: 1024
   batch_size: 2048
