@@ -4,7 +4,8 @@
 # x10 (docs/validation.md, "The load ramp's compression on the rigid wrist, and the two
 # entries"). One `sinkenv bench` case a JSON, benchmarks/results/time_compression/
 # ensemble_<slope>_<entry>_tc<K>.json; a case whose JSON exists is skipped, so a rerun resumes
-# case by case. Two cases at a time, one thread each (2 cores).
+# case by case. Two cases at a time, one thread each (2 cores), at nice 15 as Ray runs its
+# workers, so that a foreground job (the tests, CI) takes the cores first.
 #
 #   bash benchmarks/compression_convergence.sh
 #
@@ -33,7 +34,7 @@ run_case() {
         return 0
     fi
     echo "== $(date -u +%FT%TZ) start slope $slope, $entry entry, compression x$k"
-    NUMBA_NUM_THREADS=1 python -m sinkenv bench --entry "$entry" --slopes "$slope" \
+    NUMBA_NUM_THREADS=1 nice -n 15 python -m sinkenv bench --entry "$entry" --slopes "$slope" \
         --time-compression "$k" --json "$json" --quiet \
         > "$out/ensemble_${slope}_${entry}_tc${k}.log" 2>&1
     echo "== $(date -u +%FT%TZ) end slope $slope, $entry entry, x$k: exit $?"
