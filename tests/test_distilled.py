@@ -124,39 +124,39 @@ def test_the_classes_are_compared_by_the_same_cross_validation():
     assert power["n_points"] == table["n_points"] > 0
 
 
-def test_the_smoother_lies_nearer_the_truth_than_the_noisy_means_it_was_fitted_to():
-    # each slope's ensemble mean off the smooth truth by 6 % (three beds' scatter), its CI
-    # saying so (t(2) x 6 %): the interpolant passes every noisy mean, the smoother nearer the
-    # trend (over six campaigns: one campaign's noise can favour either)
+def _noisy_campaign_misses(classes, seeds=range(6)):
+    """Per class, the mean relative miss at 66 N of the model fitted to each of six noisy
+    campaigns (each slope's ensemble mean off the smooth truth by 6 %, three beds' scatter,
+    its CI saying so: t(2) x 6 %) against the truth; and the fitted models."""
     truth = truth_mm(1.0, np.arange(0, 35.1, 5.0))
-    miss = {"table": [], "smooth": []}
-    for seed in range(6):
+    miss, models = {mc: [] for mc in classes}, {mc: [] for mc in classes}
+    for seed in seeds:
         data = campaign(noise=0.06, seed=seed, soils=(("toyoura", (9.81,)),),
                         ci_rel=4.3 * 0.06)
-        for mc in miss:
+        for mc in classes:
             model = fit(data, mc)
             got = [1e3 * model.sinkage(66.0, s, soil="toyoura")[0] for s in range(0, 36, 5)]
             miss[mc].append(np.abs(np.array(got) / truth - 1).mean())
-    assert np.mean(miss["smooth"]) < 0.8 * np.mean(miss["table"])
+            models[mc].append(model)
+    return {mc: float(np.mean(v)) for mc, v in miss.items()}, models
+
+
+def test_the_smoother_lies_nearer_the_truth_than_the_noisy_means_it_was_fitted_to():
+    # the interpolant passes every noisy mean, the smoother nearer the trend (over six
+    # campaigns: one campaign's noise can favour either)
+    miss, _ = _noisy_campaign_misses(("table", "smooth"))
+    assert miss["smooth"] < 0.8 * miss["table"]
 
 
 def test_the_even_class_is_flat_at_zero_slope_and_nearer_a_noisy_campaigns_truth():
     # the sinkage is an even function of the slope (the gripper and bed are mirror-symmetric):
     # the even class is flat at 0 deg by construction, and over six noisy campaigns it lies
     # nearer the smooth truth than the interpolant through the noisy means
-    truth = truth_mm(1.0, np.arange(0, 35.1, 5.0))
-    miss = {"table": [], "even": []}
-    for seed in range(6):
-        data = campaign(noise=0.06, seed=seed, soils=(("toyoura", (9.81,)),),
-                        ci_rel=4.3 * 0.06)
-        for mc in miss:
-            model = fit(data, mc)
-            got = [1e3 * model.sinkage(66.0, s, soil="toyoura")[0] for s in range(0, 36, 5)]
-            miss[mc].append(np.abs(np.array(got) / truth - 1).mean())
-        even = fit(data, "even")
+    miss, models = _noisy_campaign_misses(("table", "even"))
+    assert miss["even"] < 0.8 * miss["table"]
+    for even in models["even"]:
         z0, z1 = (even.sinkage(66.0, s, soil="toyoura")[0] for s in (0.0, 1.0))
         assert abs(z1 / z0 - 1) < 2e-3  # flat: a 1-degree tilt moves it by < 0.2 %
-    assert np.mean(miss["even"]) < 0.8 * np.mean(miss["table"])
 
 
 def test_the_cross_validation_scores_the_envs_loads_only():
@@ -227,7 +227,7 @@ def test_campaign_rows_become_ensemble_curves_with_their_ci_over_beds():
 def _sweep_csv(path, version="v1", slopes=range(0, 40, 5)):
     """A campaign table as ``sinkenv sweep`` writes it: Toyoura, Earth, slow; 3 beds x 2
     footprints a slope, each row a curve of the synthetic truth with a bed and footprint scatter."""
-    from sinkenv.campaign_table import COLUMNS, write_results
+    from sinkenv.campaign_table import write_results
 
     rng = np.random.default_rng(1)
     loads = np.linspace(5.0, 99.0, 20)
@@ -237,17 +237,23 @@ def _sweep_csv(path, version="v1", slopes=range(0, 40, 5)):
             bed = 1 + 0.03 * rng.standard_normal()
             for x in (-30, 30):
                 z = truth_mm(loads / 66.0, slope) * bed * (1 + 0.02 * rng.standard_normal())
-                key = f"dem|toyoura|earth|{slope:g}|slow|4|{seed}|x{x}|peak1.5"
-                row = dict.fromkeys(COLUMNS, "")
-                row.update(key=key, backend="dem", slope_deg=str(float(slope)), entry="slow",
-                           soil="toyoura", gravity="earth", radius_mm="4.0", seed=str(seed),
-                           footprint_mm=str(float(x)), peak_load_N="99.0", status="ok",
-                           sinkage_mm=str(float(z[-1])), wall_s="60.0",
-                           curve=json.dumps({"load_N": loads.tolist(), "sinkage_mm": z.tolist()}),
-                           worker="test:1", finished_at="2026-12-18T01:00:00", code_version=version)
-                rows.append(row)
+                rows.append(_table_row("toyoura", slope, seed, x, loads, z, version))
     write_results(path, rows)
     return path
+
+
+def _table_row(soil, slope, seed, x, loads, z, version, **extra):
+    """One finished slow-entry Earth row of a campaign table, as ``sinkenv sweep`` writes it."""
+    from sinkenv.campaign_table import COLUMNS
+
+    row = dict.fromkeys(COLUMNS, "")
+    row.update(key=f"dem|{soil}|earth|{slope:g}|slow|4|{seed}|x{x}|peak1.5", backend="dem",
+               slope_deg=str(float(slope)), entry="slow", soil=soil, gravity="earth",
+               radius_mm="4.0", seed=str(seed), footprint_mm=str(float(x)), peak_load_N="99.0",
+               status="ok", sinkage_mm=str(float(z[-1])), wall_s="60.0",
+               curve=json.dumps({"load_N": list(map(float, loads)), "sinkage_mm": list(map(float, z))}),
+               worker="test:1", finished_at="2026-12-18T01:00:00", code_version=version, **extra)
+    return row
 
 
 def test_distill_fits_a_campaign_table_and_the_backend_answers_from_it(tmp_path, capsys):
@@ -376,21 +382,14 @@ def test_bekker_fits_a_campaign_table_with_no_bench_point(tmp_path):
 def _regolith_flat_csv(path, version="v1", n=1.4, k=7.7e3):
     """A regolith tranche's 0-degree slow rows (Earth): a Reece curve of its own ``n`` and load
     scale ``k`` (N; 7 mm at 66 N), the beds 1 % apart."""
-    from sinkenv.campaign_table import COLUMNS, write_results
+    from sinkenv.campaign_table import write_results
     from sinkenv.constants import GRIPPER_DIAMETER as b
 
     loads = np.linspace(5.0, 99.0, 20)
     rows = []
     for seed in range(3):
         z = 1e3 * b * ((loads / k) ** (1 / n) - (5.0 / k) ** (1 / n)) * (1 + 0.01 * (seed - 1))
-        row = dict.fromkeys(COLUMNS, "")
-        row.update(key=f"dem|regolith|earth|0|slow|4|{seed}|x0|peak1.5", backend="dem",
-                   slope_deg="0.0", entry="slow", soil="regolith", gravity="earth",
-                   radius_mm="4.0", seed=str(seed), footprint_mm="0.0", peak_load_N="99.0",
-                   status="ok", sinkage_mm=str(float(z[-1])), wall_s="60.0", packing_bulk="0.55",
-                   curve=json.dumps({"load_N": loads.tolist(), "sinkage_mm": z.tolist()}),
-                   worker="test:1", finished_at="2026-12-18T01:00:00", code_version=version)
-        rows.append(row)
+        rows.append(_table_row("regolith", 0, seed, 0, loads, z, version, packing_bulk="0.55"))
     write_results(path, rows)
     return path
 
