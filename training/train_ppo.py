@@ -407,7 +407,9 @@ def train(cfg: TrainConfig) -> dict:
 
     base_env = gym.make(ENV_ID, **env_kwargs)
     seeds = range(EVAL_SEED, EVAL_SEED + cfg.eval_episodes)
-    baselines = {name: run_episodes(base_env, p, seeds).summary() for name, p in PLANNERS.items()}
+    # where the backend is the nominal model the informed planner is the oracle: one line
+    planners = {k: v for k, v in PLANNERS.items() if k != "informed" or cfg.backend != cfg.nominal}
+    baselines = {name: run_episodes(base_env, p, seeds).summary() for name, p in planners.items()}
     base_env.close()
     plot_learning_curve(run_dir / "eval.csv", run_dir / "learning_curve.png", baselines=baselines)
     venv.close()
