@@ -76,6 +76,14 @@ class DistilledFootstep:
         return Footstep(z, failed, time.perf_counter() - t0, self.name, u)
 
 
+@lru_cache(maxsize=1)
+def _this_source_hash() -> str:
+    """This module's source hash: a cached footstep's key changes with the case it builds."""
+    import hashlib
+
+    return hashlib.sha256(Path(__file__).read_bytes()).hexdigest()
+
+
 class BenchFootstep:
     """A MuJoCo bench case per footstep (``rft`` or ``dem``); speed < 0.5 is the slow entry.
 
@@ -107,8 +115,7 @@ class BenchFootstep:
                           "case": {k: self.case_kw[k] for k in sorted(self.case_kw)},
                           "load": float(load), "slope_deg": float(slope_deg),
                           "gravity": float(gravity), "entry": entry,
-                          "code": code_version("dem"),
-                          "case_code": hashlib.sha256(Path(__file__).read_bytes()).hexdigest()},
+                          "code": code_version("dem"), "case_code": _this_source_hash()},
                          sort_keys=True)
         digest = hashlib.sha256(key.encode()).hexdigest()[:24]
         return default_cache_dir().parent / "footsteps" / f"{self.name}_{digest}.json"

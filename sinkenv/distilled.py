@@ -205,6 +205,16 @@ def _bilinear(sheet: _Sheet, slope: float, f_star: float) -> tuple[float, float]
     return out[0], out[1]
 
 
+def _gravity_weights(gs: list[float], g: float) -> tuple[tuple[float, float], ...]:
+    """The campaign gravities ``gs`` (sorted) that ``g`` (inside them) is interpolated between,
+    linearly in log g, with their weights: ``((1, g_k),)`` at a campaign gravity."""
+    k = bisect.bisect_left(gs, g)
+    if k < len(gs) and gs[k] == g:
+        return ((1.0, gs[k]),)
+    t = (math.log(g) - math.log(gs[k - 1])) / (math.log(gs[k]) - math.log(gs[k - 1]))
+    return ((1.0 - t, gs[k - 1]), (t, gs[k]))
+
+
 @dataclass
 class DistilledSinkage:
     """The distilled model: ``sinkage(load, slope_deg, gravity, speed, soil)``; see the module
@@ -279,16 +289,10 @@ class DistilledSinkage:
                              f"{soil} only, so the speed must be {speed} (the env: give "
                              f"step_speed_range to match)")
         g = self._bounded("gravity", float(gravity), gs[0], gs[-1], "m/s^2")
-        k = bisect.bisect_left(gs, g)
-        if k < len(gs) and gs[k] == g:
-            pair, t = (gs[k],), 0.0
-        else:
-            pair = (gs[k - 1], gs[k])
-            t = (math.log(g) - math.log(pair[0])) / (math.log(pair[1]) - math.log(pair[0]))
         f_star = float(load) / peak_load(g)
         slope = float(slope_deg)
         m = c = 0.0
-        for w, gk in zip((1.0 - t, t), pair) if len(pair) == 2 else ((1.0, pair[0]),):
+        for w, gk in _gravity_weights(gs, g):
             sheet = self._by[(soil, entry, gk)]
             if sheet.fail_from_deg is not None:
                 if slope >= sheet.fail_from_deg:
@@ -323,15 +327,9 @@ class DistilledSinkage:
             raise ValueError(f"soil must be one of the campaign's {self._soils} with its slow "
                              f"entry, got {soil!r}")
         g = min(max(float(gravity), gs[0]), gs[-1])
-        k = bisect.bisect_left(gs, g)
-        if k < len(gs) and gs[k] == g:
-            pairs = ((1.0, gs[k]),)
-        else:
-            t = (math.log(g) - math.log(gs[k - 1])) / (math.log(gs[k]) - math.log(gs[k - 1]))
-            pairs = ((1.0 - t, gs[k - 1]), (t, gs[k]))
         f_star = float(load) / peak_load(g)
         out = [0.0] * len(slopes)
-        for w, gk in pairs:
+        for w, gk in _gravity_weights(gs, g):
             sheet = self._by[(soil, "slow", gk)]
             fail, top = sheet.fail_from_deg, sheet.campaign_slopes[-1]
             j, tf = _cell(sheet.f_star, f_star)

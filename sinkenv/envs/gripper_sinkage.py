@@ -91,6 +91,9 @@ class _FastSinkage:
                 if model.fails(slope):
                     return math.inf
                 return 1e3 * model.sinkage(load, slope, g, speed, check=False)
+
+            def row(load, slopes, g):
+                return [mm(load, x, g, 0.0) for x in slopes]
         else:
             from sinkenv.distilled import load_distilled
 
@@ -103,9 +106,6 @@ class _FastSinkage:
 
             def row(load, slopes, g):
                 return model.slow_row_mm(load, slopes, g, soil)
-        if kind == "bekker":
-            def row(load, slopes, g):
-                return [mm(load, x, g, 0.0) for x in slopes]
         self.mm = mm
         #: the slow-entry sinkage of several slopes at one load and gravity, mm (the
         #: observation's per-candidate nominal sinkage)
