@@ -28,7 +28,7 @@ def plot_load_sinkage(cases: list[dict], path: str | Path, title: str = "") -> P
     color = {s: cmap(i / max(len(slopes) - 1, 1)) for i, s in enumerate(slopes)}
     for c in cases:
         load, sink = c["curve"]["load_N"], c["curve"]["sinkage_mm"]
-        ax.plot(load, sink, color=color[c["slope_deg"]],
+        ax.plot(load, sink, color=color[c["slope_deg"]], ls="--" if c["entry"] == "fast" else "-",
                 label=f"{c['slope_deg']:g} deg ({c['backend']}, {c['entry']})")
         band = c["curve"].get("sinkage_ci_mm")
         if band is not None:  # an ensemble's mean curve: its 95 % CI over beds
