@@ -1,0 +1,121 @@
+"""Pool the compression study's footprints: mean +- 95 % CI over beds, and fast against slow.
+
+    python benchmarks/compression_summary.py [--dir benchmarks/results/time_compression/fp]
+        [--campaign benchmarks/results/campaign_toyoura_earth.csv] [--json PATH]
+
+Reads the one-footprint JSONs that ``benchmarks/compression_convergence.sh`` writes
+(``<slope>_<entry>_tc<K>_s<bed>_x<mm>.json``, each a ``sinkenv bench --json`` file). For each
+(slope, entry, compression) it prints the sinkage at 66 N as the mean over beds of the bed
+means with its 95 % CI over beds (:func:`sinkenv.stats.nested_summary`), and for each
+(slope, compression) the fast entry against the slow paired by footprint (the same bed and
+offset: the paired difference cancels most of the bed's own scatter), mean +- 95 % CI over the
+beds' mean differences. ``--campaign`` adds the default compression's (x10) rows of the
+campaign table, read at 66 N off each row's curve, for comparison.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import re
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from sinkenv.stats import mean_ci, nested_summary
+
+NAME = re.compile(r"^(?P<slope>[\d.]+)_(?P<entry>slow|fast)_tc(?P<k>[\d.]+)_s(?P<seed>\d+)"
+                  r"_x(?P<x>-?[\d.]+)\.json$")
+PEAK_N = 66.0
+
+
+def read_footprints(folder: Path) -> dict:
+    """{(slope, entry, k): {(seed, x_mm): sinkage_mm}} from the one-footprint JSONs."""
+    out: dict = defaultdict(dict)
+    for path in sorted(folder.glob("*.json")):
+        m = NAME.match(path.name)
+        if m is None:
+            continue
+        cases = json.loads(path.read_text())["cases"]
+        if not cases:  # a slope failure: no sinkage
+            continue
+        key = (float(m["slope"]), m["entry"], float(m["k"]))
+        out[key][(int(m["seed"]), float(m["x"]))] = float(cases[0]["sinkage_mm"])
+    return out
+
+
+def read_campaign(path: Path, k: float = 10.0) -> dict:
+    """The campaign table's rows at 66 N (interpolated along each row's curve), same layout."""
+    out: dict = defaultdict(dict)
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            if row["status"] != "ok" or row["gravity"] != "earth" or row["soil"] != "toyoura":
+                continue
+            curve = json.loads(row["curve"])
+            z = float(np.interp(PEAK_N, curve["load_N"], curve["sinkage_mm"]))
+            key = (float(row["slope_deg"]), row["entry"], k)
+            out[key][(int(row["seed"]), float(row["footprint_mm"]))] = z
+    return out
+
+
+def by_bed(samples: dict) -> list[list[float]]:
+    beds: dict = defaultdict(list)
+    for (seed, _x), z in sorted(samples.items()):
+        beds[seed].append(z)
+    return [beds[s] for s in sorted(beds)]
+
+
+def summarise(data: dict) -> dict:
+    rows = {}
+    for key in sorted(data):
+        s = nested_summary(by_bed(data[key]))
+        rows[key] = {"slope_deg": key[0], "entry": key[1], "time_compression": key[2],
+                     "sinkage_mm": s["mean"], "ci_mm": s["ci"], "n": len(data[key]),
+                     "sd_bed_mm": s["sd_bed"], "sd_footprint_mm": s["sd_footprint"],
+                     "samples": {f"{seed}:{x:g}": z for (seed, x), z in sorted(data[key].items())}}
+    pairs = {}
+    for slope, entry, k in sorted(data):
+        if entry != "slow" or (slope, "fast", k) not in data:
+            continue
+        slow, fast = data[(slope, "slow", k)], data[(slope, "fast", k)]
+        common = sorted(set(slow) & set(fast))
+        beds: dict = defaultdict(list)
+        for fp in common:
+            beds[fp[0]].append(100.0 * (fast[fp] / slow[fp] - 1.0))
+        if not beds:
+            continue
+        means = [float(np.mean(v)) for v in beds.values()]
+        m, ci = mean_ci(np.array(means)) if len(means) > 1 else (means[0], float("nan"))
+        pairs[(slope, k)] = {"slope_deg": slope, "time_compression": k, "fast_vs_slow_percent": m,
+                             "ci_percent": ci, "n_pairs": len(common), "n_beds": len(beds)}
+    return {"cases": list(rows.values()), "fast_vs_slow": list(pairs.values())}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dir", type=Path, default=Path("benchmarks/results/time_compression/fp"))
+    ap.add_argument("--campaign", type=Path, default=None)
+    ap.add_argument("--json", type=Path, default=None)
+    a = ap.parse_args(argv)
+    data = read_footprints(a.dir)
+    if a.campaign is not None:
+        data.update(read_campaign(a.campaign))
+    res = summarise(data)
+    print(f"{'slope':>5} {'entry':>5} {'x':>5} {'n':>3} {'sinkage mm (95% CI)':>20} "
+          f"{'sd bed':>7} {'sd fp':>6}")
+    for r in res["cases"]:
+        print(f"{r['slope_deg']:5g} {r['entry']:>5} {r['time_compression']:5g} {r['n']:3d} "
+              f"{r['sinkage_mm']:10.2f} +- {r['ci_mm']:5.2f}   {r['sd_bed_mm']:7.2f} "
+              f"{r['sd_footprint_mm']:6.2f}")
+    print("\nfast against slow, paired by footprint (mean over beds +- 95 % CI)")
+    for p in res["fast_vs_slow"]:
+        print(f"{p['slope_deg']:5g} deg x{p['time_compression']:<5g} {p['fast_vs_slow_percent']:+6.1f} "
+              f"+- {p['ci_percent']:4.1f} %  ({p['n_pairs']} pairs on {p['n_beds']} beds)")
+    if a.json is not None:
+        from sinkenv.io import write_json_atomic
+        write_json_atomic(a.json, res)
+
+
+if __name__ == "__main__":
+    main()
