@@ -149,7 +149,13 @@ def _code_version(scope: str) -> str:
     root = Path(__file__).resolve().parent
     h = hashlib.sha256()
     for p in hashed_files(scope):
-        name = p.relative_to(root).as_posix() if p.is_relative_to(root) else p.name
+        # the name a file has whatever the install's layout: a source by its path in the
+        # package, a data file as mjcf/NAME or models/NAME (an editable install finds those
+        # beside the package, a wheel inside it; both must give one version)
+        if p.suffix == ".py":
+            name = p.relative_to(root).as_posix()
+        else:
+            name = f"{'mjcf' if p.suffix == '.xml' else 'models'}/{p.name}"
         h.update(name.encode())
         h.update(p.read_bytes())
     return h.hexdigest()[:16]

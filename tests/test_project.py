@@ -35,3 +35,26 @@ def test_every_subpackage_is_installed():
     listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
     found = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "sinkenv").rglob("__init__.py")}
     assert found <= listed, f"not installed by pip: {sorted(found - listed)}"
+
+
+def test_the_code_version_does_not_depend_on_where_the_data_files_lie(tmp_path, monkeypatch):
+    """An editable install finds mjcf/ and models/ beside the package, a wheel inside it: the
+    same files must give the same version."""
+    import sinkenv.io as sio
+
+    package = tmp_path / "site" / "sinkenv"          # the installed package's folder
+    src = package / "io.py"
+    beside = tmp_path / "repo" / "mjcf" / "gripper.xml"
+    inside = package / "mjcf" / "gripper.xml"
+    for p in (beside, inside):
+        p.parent.mkdir(parents=True)
+        p.write_text("<mujoco/>")
+    src.write_text("# a source")
+    monkeypatch.setattr(sio, "__file__", str(src))
+    versions = []
+    for data in (beside, inside):
+        monkeypatch.setattr(sio, "hashed_files", lambda scope="all", d=data: [src, d])
+        sio._code_version.cache_clear()
+        versions.append(sio._code_version("all"))
+    sio._code_version.cache_clear()
+    assert versions[0] == versions[1]

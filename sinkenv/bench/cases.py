@@ -504,7 +504,8 @@ def format_table(results: list[BenchResult]) -> str:
     """Plain-text table: slope, sinkage at peak (mean +- 95 % CI over beds, where the case is an
     ensemble), reference, difference, and the ensemble's size."""
     free = any(r.mount != "turret" for r in results)  # the drift column only where it can move
-    lines = [f"{'slope':>6} {'entry':>5} {'backend':>7} {'g':>5} {'peak N':>7} "
+    wb = max([7] + [len(r.backend) for r in results])  # "distilled" is 9 wide
+    lines = [f"{'slope':>6} {'entry':>5} {'backend':>{wb}} {'g':>5} {'peak N':>7} "
              f"{'sinkage mm (95% CI)':>20} {'ref mm':>7} {'diff %':>7} {'beds x fp':>9} "
              f"{'wall s':>7}" + (f" {'drift mm':>8}" if free else "")]
     for r in results:
@@ -514,7 +515,7 @@ def format_table(results: list[BenchResult]) -> str:
         size = (f"{r.extras['n_beds']} x {r.extras['footprints_per_bed']}"
                 if "n_beds" in r.extras else "-")
         lines.append(
-            f"{r.slope_deg:6.1f} {r.entry:>5} {r.backend:>7} {r.gravity:5.2f} {r.peak_load_N:7.2f} "
+            f"{r.slope_deg:6.1f} {r.entry:>5} {r.backend:>{wb}} {r.gravity:5.2f} {r.peak_load_N:7.2f} "
             f"{sink:>20} {'-' if ref is None else f'{ref:.2f}':>7} "
             f"{'-' if diff is None else f'{diff:+.1f}':>7} {size:>9} {r.wall_s:7.1f}"
             + (f" {r.extras.get('drift_mm', 0.0):8.2f}" if free else ""))
