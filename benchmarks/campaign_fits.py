@@ -1,6 +1,6 @@
 """Bekker and RFT fitted to the DEM campaign instead of the bench, scored against both.
 
-    python benchmarks/campaign_fits.py benchmarks/results/campaign_toyoura_earth.csv \\
+    python benchmarks/campaign_fits.py benchmarks/results/campaign_x10/campaign_toyoura_earth.csv \\
         [--json benchmarks/results/campaign_fits.json] [--no-rft]
 
 Bekker: ``n`` and ``k_phi'`` from the campaign's 0-degree slow ensemble curve alone

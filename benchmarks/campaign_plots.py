@@ -1,6 +1,6 @@
 """A campaign table drawn: sinkage against slope with its CI, and the load-sinkage curves.
 
-    python benchmarks/campaign_plots.py benchmarks/results/campaign_toyoura_earth.csv \
+    python benchmarks/campaign_plots.py benchmarks/results/campaign_x10/campaign_toyoura_earth.csv \
         [--sinkage-vs-slope benchmarks/results/sinkage_vs_slope.png]
 
 Reads a ``sinkenv sweep`` table of one soil and gravity (a row per bed and footprint), takes

@@ -1,7 +1,7 @@
 """Pool the compression study's footprints: mean +- 95 % CI over beds, and fast against slow.
 
     python benchmarks/compression_summary.py [--dir benchmarks/results/time_compression/fp]
-        [--campaign benchmarks/results/campaign_toyoura_earth.csv] [--json PATH]
+        [--campaign benchmarks/results/campaign_x10/campaign_toyoura_earth.csv] [--json PATH]
 
 Reads the one-footprint JSONs that ``benchmarks/compression_convergence.sh`` writes
 (``<slope>_<entry>_tc<K>_s<bed>_x<mm>.json``, each a ``sinkenv bench --json`` file). For each
@@ -9,8 +9,8 @@ Reads the one-footprint JSONs that ``benchmarks/compression_convergence.sh`` wri
 means with its 95 % CI over beds (:func:`sinkenv.stats.nested_summary`), and for each
 (slope, compression) the fast entry against the slow paired by footprint (the same bed and
 offset: the paired difference cancels most of the bed's own scatter), mean +- 95 % CI over the
-beds' mean differences. ``--campaign`` adds the default compression's (x10) rows of the
-campaign table, read at 66 N off each row's curve, for comparison.
+beds' mean differences. ``--campaign`` adds a campaign table's rows (at ``--campaign-compression``, default x10:
+the archived table), read at 66 N off each row's curve, for comparison.
 """
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ def read_footprints(folder: Path) -> dict:
     return out
 
 
-def read_campaign(path: Path, k: float = 10.0) -> dict:
+def read_campaign(path: Path, k: float) -> dict:
     """The campaign table's rows at 66 N (interpolated along each row's curve), same layout."""
     out: dict = defaultdict(dict)
     with open(path, newline="") as f:
@@ -96,11 +96,14 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dir", type=Path, default=Path("benchmarks/results/time_compression/fp"))
     ap.add_argument("--campaign", type=Path, default=None)
+    ap.add_argument("--campaign-compression", type=float, default=10.0,
+                    help="the time compression the campaign table ran at (its code version's "
+                         "default: x10 for the archived table of 2026-12-18 to 21)")
     ap.add_argument("--json", type=Path, default=None)
     a = ap.parse_args(argv)
     data = read_footprints(a.dir)
     if a.campaign is not None:
-        data.update(read_campaign(a.campaign))
+        data.update(read_campaign(a.campaign, a.campaign_compression))
     res = summarise(data)
     print(f"{'slope':>5} {'entry':>5} {'x':>5} {'n':>3} {'sinkage mm (95% CI)':>20} "
           f"{'sd bed':>7} {'sd fp':>6}")

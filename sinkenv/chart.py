@@ -42,9 +42,10 @@ class ChartSetting:
 
 def default_settings() -> list[ChartSetting]:
     """The chart's points: the fast backends, the rigid floor, the DEM at three load-law time
-    scalings (compression 20, 10 = the default, 5; particle size would need the repose
-    calibration redone at each size), and the default DEM with the palm free across the load
-    axis (README, "How the load is held")."""
+    scalings (compression 20, 10 = the default until 2026-12-21, 5 = the default since;
+    particle size would need the repose calibration redone at each size), and the DEM at x10
+    with the palm free across the load axis (README, "How the load is held"). Each is named
+    by its compression, so a change of the default does not relabel a measured point."""
     base = DEMSettings()
     return [
         ChartSetting("bekker", "closed form"),
@@ -55,7 +56,8 @@ def default_settings() -> list[ChartSetting]:
         # the costliest setting on one footprint (the centre) only, to fit a session
         ChartSetting("dem", "time x5, 1 footprint",
                      replace(base, time_compression=5.0, footprints=(0.0,))),
-        ChartSetting("dem", "time x10, 3 footprints, free palm", base, mount="free"),
+        ChartSetting("dem", "time x10, 3 footprints, free palm",
+                     replace(base, time_compression=10.0), mount="free"),
     ]
 
 

@@ -4,6 +4,7 @@ import math
 import pytest
 
 from sinkenv.bench import DEMSettings
+from sinkenv.bench.cases import DEFAULT_TIME_COMPRESSION
 
 
 def test_earth_beds_and_protocols_are_the_same_under_either_scaling():
@@ -19,7 +20,8 @@ def test_the_similar_scaling_keeps_earths_grain_units_on_other_planets(g):
     s = DEMSettings()
     kappa = lambda gravity: s.modulus_factor(gravity) / gravity  # noqa: E731 (E, rho, d fixed)
     assert kappa(g) == pytest.approx(kappa(9.81), rel=1e-12)
-    assert s.time_compression * s.speed_scale(g) * math.sqrt(9.81 / g) == pytest.approx(10.0)
+    speed_up = s.time_compression * s.speed_scale(g) * math.sqrt(9.81 / g)
+    assert speed_up == pytest.approx(DEFAULT_TIME_COMPRESSION)
     fixed = DEMSettings(gravity_scaling="fixed")
     assert (fixed.modulus_factor(g), fixed.speed_scale(g)) == (0.1, 1.0)
 

@@ -47,6 +47,13 @@ BACKENDS = ("dem", "rft", "bekker", "rigid")
 #: own time. On Earth both are the same to the bit (docs/validation.md, "Gravity")
 GRAVITY_SCALINGS = ("similar", "fixed")
 EARTH_G = 9.81
+#: how many times faster than the bench the DEM runs the load law by default. x5 since
+#: 2026-12-21 (x10 before): the slowest the campaign can afford at which the protocol's own
+#: two rates agree as on the bench (0 deg, 66 N, 3 beds x 3 footprints, fast against slow
+#: paired by footprint: x10 -10.8 +- 5.3 %, x5 +0.6 +- 7.6 %). Not converged: the sinkage
+#: keeps growing as the ramp slows (docs/validation.md, "The load ramp's compression"), and the
+#: fitted fill friction belongs to this value
+DEFAULT_TIME_COMPRESSION = 5.0
 BENCH_CALIBRATION_FILE = "bench_calibration.json"
 
 
@@ -91,7 +98,9 @@ class DEMSettings:
     """Resolution of the DEM backend (SI units). The domain defaults to the bench's sandbox;
     radius, modulus scaling and time compression are a cost compromise measured by
     ``benchmarks/dem_convergence.py`` (at 0 deg: 5 / 3.3 mm change the sinkage by -13 / +4 %,
-    E x0.3 by -12 %, time x5 / x20 by +11 / +2 %; bed seeds by <= 2.2 %), not converged to 3 %.
+    E x0.3 by -12 %; bed seeds by <= 2.2 %) and ``benchmarks/compression_convergence.sh`` (the
+    ensemble's slow entry at x10 / x5: 11.55 / 12.98 mm), not converged to 3 %
+    (:data:`DEFAULT_TIME_COMPRESSION`).
 
     ``radius``: particle radius; ``young_scale``: Young's modulus factor (softer grains allow
     a longer step, dt ~ E^-1/2); ``time_compression``: the load law run this many times faster
@@ -110,7 +119,7 @@ class DEMSettings:
 
     radius: float = 0.004
     young_scale: float = 0.1
-    time_compression: float = 10.0
+    time_compression: float = DEFAULT_TIME_COMPRESSION
     box: tuple[float, float] = (SANDBOX[0], SANDBOX[1])
     depth: float = SAND_DEPTH
     seeds: tuple[int, ...] = DEFAULT_BED_SEEDS
