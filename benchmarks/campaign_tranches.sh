@@ -9,8 +9,10 @@
 #   bash benchmarks/campaign_tranches.sh                 # every tranche, in order
 #   bash benchmarks/campaign_tranches.sh regolith:moon   # one (or several) of them
 #
-# Cost on 2 cores (2026-12, AMD EPYC): about 4 to 5 min a row on a worker, 162 rows a
-# tranche, so about 5.5 h a tranche on 2 workers, plus ~40 min building its 30 beds.
+# Cost on 2 cores (2026-12, AMD EPYC) at the load law's default compression x5 (since
+# 2026-12-21): about 10 min a row on a worker (2.5 x the x10 rows', whose tranche took 11.3 h
+# of rows), 162 rows a tranche, so about 14 h a tranche on 2 workers (several sessions: it
+# resumes), plus ~40 min building its 30 beds where they are not cached.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
