@@ -2,6 +2,7 @@
 
     python benchmarks/compression_summary.py [--dir benchmarks/results/time_compression/fp]
         [--campaign benchmarks/results/campaign_x10/campaign_toyoura_earth.csv] [--json PATH]
+        [--plot PATH] [--single benchmarks/results/time_compression]
 
 Reads the one-footprint JSONs that ``benchmarks/compression_convergence.sh`` writes
 (``<slope>_<entry>_tc<K>_s<bed>_x<mm>.json``, each a ``sinkenv bench --json`` file). For each
@@ -9,7 +10,9 @@ Reads the one-footprint JSONs that ``benchmarks/compression_convergence.sh`` wri
 means with its 95 % CI over beds (:func:`sinkenv.stats.nested_summary`), and for each
 (slope, compression) the fast entry against the slow paired by footprint (the same bed and
 offset: the paired difference cancels most of the bed's own scatter), mean +- 95 % CI over the
-beds' mean differences. ``--campaign`` adds a campaign table's rows (at ``--campaign-compression``, default x10:
+beds' mean differences. ``--plot`` draws the sinkage against the compression, each entry's
+ensemble means with their CI as error bars, and the single-footprint runs of ``--single``
+(``slow_tc<K>.json`` / ``fast_tc<K>.json``, bed 0 at x = 0) as open markers. ``--campaign`` adds a campaign table's rows (at ``--campaign-compression``, default x10:
 the archived table), read at 66 N off each row's curve, for comparison.
 """
 from __future__ import annotations
@@ -92,6 +95,55 @@ def summarise(data: dict) -> dict:
     return {"cases": list(rows.values()), "fast_vs_slow": list(pairs.values())}
 
 
+def read_single(folder: Path) -> dict:
+    """{(entry, k): sinkage_mm} of the single-footprint runs (``<entry>_tc<K>.json``)."""
+    out = {}
+    for path in sorted(folder.glob("*_tc*.json")):
+        m = re.match(r"^(slow|fast)_tc([\d.]+)\.json$", path.name)
+        if m:
+            out[(m[1], float(m[2]))] = float(json.loads(path.read_text())["cases"][0]["sinkage_mm"])
+    return out
+
+
+def plot(res: dict, single: dict, path: Path, slope: float = 0.0) -> None:
+    """Sinkage at 66 N against the compression at one slope, both entries."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    colours = {"slow": "tab:blue", "fast": "tab:orange"}
+    shift = {"slow": 0.97, "fast": 1.03}  # side by side at the same compression
+    for entry, colour in colours.items():
+        rows = sorted((r for r in res["cases"] if r["entry"] == entry and r["slope_deg"] == slope
+                       and r["n"] > 1), key=lambda r: r["time_compression"])
+        if rows:
+            k = np.array([r["time_compression"] for r in rows]) * shift[entry]
+            ax.errorbar(k, [r["sinkage_mm"] for r in rows], yerr=[r["ci_mm"] for r in rows],
+                        fmt="o-", color=colour, capsize=4,
+                        label=f"{entry} entry, 3 beds x 3 footprints (95 % CI)")
+        pts = sorted((k, z) for (e, k), z in single.items() if e == entry)
+        if pts and slope == 0.0:
+            ax.plot([k * shift[entry] for k, _ in pts], [z for _, z in pts], "o--", mfc="none",
+                    color=colour, alpha=0.7, label=f"{entry} entry, one footprint (bed 0, x = 0)")
+    if slope == 0.0:
+        ax.axhline(12.98, color="k", lw=1, ls=":", label="bench, slow entry (12.98 mm)")
+    ax.set_xscale("log")
+    ticks = [1.25, 2.5, 5, 10]
+    ax.set_xticks(ticks, [f"x{t:g}" for t in ticks])
+    ax.minorticks_off()
+    ax.invert_xaxis()  # slower ramps to the right
+    ax.set_xlabel("load law's time compression (slower ramp to the right)")
+    ax.set_ylabel("sinkage at 66 N, mm")
+    ax.set_title(f"The load ramp's compression, {slope:g} deg, Toyoura, 66 N")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dir", type=Path, default=Path("benchmarks/results/time_compression/fp"))
@@ -100,6 +152,8 @@ def main(argv=None) -> None:
                     help="the time compression the campaign table ran at (its code version's "
                          "default: x10 for the archived table of 2026-12-18 to 21)")
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--plot", type=Path, default=None)
+    ap.add_argument("--single", type=Path, default=Path("benchmarks/results/time_compression"))
     a = ap.parse_args(argv)
     data = read_footprints(a.dir)
     if a.campaign is not None:
@@ -118,6 +172,9 @@ def main(argv=None) -> None:
     if a.json is not None:
         from sinkenv.io import write_json_atomic
         write_json_atomic(a.json, res)
+    if a.plot is not None:
+        plot(res, read_single(a.single), a.plot)
+        print(f"wrote {a.plot}")
 
 
 if __name__ == "__main__":
