@@ -18,7 +18,6 @@ the archived table), read at 66 N off each row's curve, for comparison.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import re
 from collections import defaultdict
@@ -26,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sinkenv.campaign_table import read_results, sinkage_at
 from sinkenv.stats import mean_ci, nested_summary
 
 NAME = re.compile(r"^(?P<slope>[\d.]+)_(?P<entry>slow|fast)_tc(?P<k>[\d.]+)_s(?P<seed>\d+)"
@@ -51,14 +51,11 @@ def read_footprints(folder: Path) -> dict:
 def read_campaign(path: Path, k: float) -> dict:
     """The campaign table's rows at 66 N (interpolated along each row's curve), same layout."""
     out: dict = defaultdict(dict)
-    with open(path, newline="") as f:
-        for row in csv.DictReader(f):
-            if row["status"] != "ok" or row["gravity"] != "earth" or row["soil"] != "toyoura":
-                continue
-            curve = json.loads(row["curve"])
-            z = float(np.interp(PEAK_N, curve["load_N"], curve["sinkage_mm"]))
-            key = (float(row["slope_deg"]), row["entry"], k)
-            out[key][(int(row["seed"]), float(row["footprint_mm"]))] = z
+    for row in read_results(path):
+        if row["status"] != "ok" or row["gravity"] != "earth" or row["soil"] != "toyoura":
+            continue
+        key = (float(row["slope_deg"]), row["entry"], k)
+        out[key][(int(row["seed"]), float(row["footprint_mm"]))] = sinkage_at(row, PEAK_N)
     return out
 
 

@@ -1,24 +1,16 @@
 """The compression study's summary (benchmarks/compression_summary.py): how footprint files are
 named and read, and how fast is paired against slow."""
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parent.parent
+from script_loader import load_script
 
 
 @pytest.fixture(scope="module")
 def summary():
-    spec = importlib.util.spec_from_file_location("compression_summary",
-                                                  ROOT / "benchmarks" / "compression_summary.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["compression_summary"] = mod
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("benchmarks/compression_summary.py")
 
 
 def _write(folder: Path, name: str, sinkage: float | None) -> None:

@@ -1,18 +1,11 @@
 """The examples run, at a size the suite can afford."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
-
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+from script_loader import load_script
 
 
 def _load(name: str):
-    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script(f"examples/{name}.py")
 
 
 def test_the_disc_punch_example_fills_strikes_and_punches_a_small_bed(tmp_path):

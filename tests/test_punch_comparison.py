@@ -1,24 +1,16 @@
 """The disc-punch comparison with LIGGGHTS reads its depths and their difference correctly
 (benchmarks/punch_vs_liggghts.py: the arithmetic, not the runs)."""
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
-
-SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "punch_vs_liggghts.py"
+from script_loader import load_script
 
 
 @pytest.fixture(scope="module")
 def punch():
-    spec = importlib.util.spec_from_file_location("punch_vs_liggghts", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault(spec.name, module)  # its dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
+    return load_script("benchmarks/punch_vs_liggghts.py")
 
 
 def _linear_run(k_n_per_mm: float, contact_z: float = 0.103, n: int = 12_000):

@@ -1,23 +1,13 @@
 """The slope diagnostics (benchmarks/slope_diagnostics.py): how a study's values are read,
 and how the 25-degree / flat ratios are formed from the recorded cases."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import pytest
-
-ROOT = Path(__file__).resolve().parent.parent
+from script_loader import load_script
 
 
 @pytest.fixture(scope="module")
 def diag():
-    spec = importlib.util.spec_from_file_location("slope_diagnostics",
-                                                  ROOT / "benchmarks" / "slope_diagnostics.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["slope_diagnostics"] = mod
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("benchmarks/slope_diagnostics.py")
 
 
 def test_strip_options_default_to_the_bench_law_and_parse_each_key(diag):
