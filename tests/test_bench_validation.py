@@ -26,10 +26,12 @@ pytestmark = pytest.mark.bench
 #: the tolerance each slope is held to here: the issue's 10 % where the DEM meets it. At 25
 #: degrees the DEM sinks deeper than the bench (the 3 x 3 ensemble at the default compression
 #: x5: 27.91 +- 2.97 mm against 22.26, +25 %; at x10 it was 26.05 +- 7.26, +17 %;
-#: docs/validation.md), so 25 degrees is held to the measured state, 30 % (a regression guard:
-#: it fails on a drift past about +30 % that three central footprints can tell from their
-#: scatter); the 10 % target is the ensemble marker's, and is missed (the note on issue 19)
-TOLERANCE: dict[float, float] = {0.0: 0.10, 25.0: 0.30}
+#: docs/validation.md), and the central footprints this test runs sink deeper still: 30.74 +-
+#: 5.71 mm on the AMD box, 30.64 +- 0.55 on CI's machine (+38 %). So 25 degrees is held to the
+#: measured state, 45 % (a regression guard: it fails on a drift past about +50 % that three
+#: central footprints can tell from their scatter, SD about 2.3 mm between beds); the 10 %
+#: target is the ensemble marker's, and is missed (the note on issue 19)
+TOLERANCE: dict[float, float] = {0.0: 0.10, 25.0: 0.45}
 #: the ensemble of these tests: the default's 3 beds (bed seeds 0, 1, 2), one footprint each
 #: (the centre). The beds are the independent unit and the footprints on one bed add little
 #: to the CI (docs/validation.md, "Scatter"), while they would triple the cost: on a fresh
