@@ -1,0 +1,48 @@
+"""The two diagnostics of the compression and slope studies change what they say they change:
+``benchmarks/dashpot_scale.py`` every dashpot the engine and the grain-tool contacts compute,
+``benchmarks/finger_stiffness.py`` the finger springs of the bench's model, and nothing else."""
+
+import numpy as np
+import pytest
+from script_loader import load_script
+
+import sinkenv.dem.contact as contact
+from sinkenv.dem.materials import load_material
+
+
+def test_the_dashpot_divisor_reaches_every_coefficient_of_a_contact(monkeypatch):
+    dashpot = load_script("benchmarks/dashpot_scale.py")
+    monkeypatch.setattr(contact, "dashpot_constants", contact.dashpot_constants)  # restored after
+    sand = load_material("toyoura")
+    before = contact.contact_constants(sand)
+    dashpot._divide_dashpots(4.0)
+    after = contact.contact_constants(sand)
+    assert (after.cn, after.ct, after.cr) == pytest.approx((before.cn / 4, before.ct / 4,
+                                                            before.cr / 4))
+    # the springs and caps are the calibrated ones
+    assert (after.e_eff, after.g_eff, after.mu, after.mu_r) == (before.e_eff, before.g_eff,
+                                                                before.mu, before.mu_r)
+
+
+@pytest.mark.parametrize("script, flag", [("dashpot_scale", "--dashpot-divisor"),
+                                          ("finger_stiffness", "--hinge-factor")])
+def test_a_factor_out_of_range_is_refused_by_name(script, flag, capsys):
+    module = load_script(f"benchmarks/{script}.py")
+    with pytest.raises(SystemExit):
+        module.main([flag, "1000"])
+    assert flag in capsys.readouterr().err
+
+
+def test_scaled_fingers_scale_the_hinges_and_slides_only():
+    from sinkenv.bench.simulation import GripperBench
+    from sinkenv.model import GripperIndex
+
+    fingers = load_script("benchmarks/finger_stiffness.py")
+    plain, scaled = GripperBench(), fingers.scaled_fingers(3.0, 0.5)()
+    ix = GripperIndex.of(plain.model)
+    k0, k1 = plain.model.jnt_stiffness, scaled.model.jnt_stiffness
+    np.testing.assert_allclose(k1[ix.hinge_joints], 3.0 * k0[ix.hinge_joints])
+    np.testing.assert_allclose(k1[ix.slider_joints], 0.5 * k0[ix.slider_joints])
+    rest = np.setdiff1d(np.arange(plain.model.njnt), np.r_[ix.hinge_joints, ix.slider_joints])
+    np.testing.assert_array_equal(k1[rest], k0[rest])
+    assert k0[ix.hinge_joints].min() > 0 and k0[ix.slider_joints].min() > 0
