@@ -7,7 +7,7 @@ Reads a ``sinkenv sweep`` table of one soil and gravity (a row per bed and footp
 each case's ensemble over its beds (:func:`sinkenv.distilled.campaign_cases`: the mean curve,
 the 95 % CI over beds), prints the sinkage at the planet's bench peak (66 N x g / 9.81)
 against the bench (Toyoura on Earth only: the bench's soil and planet), the fast entry
-against the slow one paired by bed (:func:`sinkenv.campaign_table.entry_difference`), and
+against the slow one paired by footprint (:func:`sinkenv.campaign_table.entry_difference`), and
 draws ``<table>_slopes.png`` (the ensemble means with their CI, the closed-form Bekker model
 and the bench's points) and ``<table>_curves.png`` (each slope's mean curve and band).
 ``--sinkage-vs-slope PATH`` also draws the README's figure: the bench, the DEM campaign with its
@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{scatter(rows, c['slope_deg'], c['entry'], peak):>23}")
     standing = [c for c in cases if not c["failed"]]
     slopes = sorted({c["slope_deg"] for c in standing})
-    print("\nfast entry against slow, paired by bed (mean over beds of the bed's difference, "
+    print("\nfast entry against slow, paired by footprint (mean over beds of the bed's mean ratio, "
           "95 % CI over beds):")
     for s in slopes:
         d = entry_difference(rows, s, peak)

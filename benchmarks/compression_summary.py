@@ -9,8 +9,8 @@ Reads the one-footprint JSONs that ``benchmarks/compression_convergence.sh`` wri
 (slope, entry, compression) it prints the sinkage at 66 N as the mean over beds of the bed
 means with its 95 % CI over beds (:func:`sinkenv.stats.nested_summary`), and for each
 (slope, compression) the fast entry against the slow paired by footprint (the same bed and
-offset: the paired difference cancels most of the bed's own scatter), mean +- 95 % CI over the
-beds' mean differences. ``--plot`` draws the sinkage against the compression, each entry's
+offset; :func:`sinkenv.campaign_table.paired_difference`, the campaign datasheet's statistic
+too), mean +- 95 % CI over the beds' mean differences. ``--plot`` draws the sinkage against the compression, each entry's
 ensemble means with their CI as error bars, and the single-footprint runs of ``--single``
 (``slow_tc<K>.json`` / ``fast_tc<K>.json``, bed 0 at x = 0) as open markers. ``--campaign`` adds a campaign table's rows (at ``--campaign-compression``, default x10:
 the archived table), read at 66 N off each row's curve, for comparison.
@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sinkenv.campaign_table import read_results, sinkage_at
-from sinkenv.stats import mean_ci, nested_summary
+from sinkenv.campaign_table import paired_difference, read_results, sinkage_at
+from sinkenv.stats import nested_summary
 
 NAME = re.compile(r"^(?P<slope>[\d.]+)_(?P<entry>slow|fast)_tc(?P<k>[\d.]+)_s(?P<seed>\d+)"
                   r"_x(?P<x>-?[\d.]+)\.json$")
@@ -78,17 +78,13 @@ def summarise(data: dict) -> dict:
     for slope, entry, k in sorted(data):
         if entry != "slow" or (slope, "fast", k) not in data:
             continue
-        slow, fast = data[(slope, "slow", k)], data[(slope, "fast", k)]
-        common = sorted(set(slow) & set(fast))
-        beds: dict = defaultdict(list)
-        for fp in common:
-            beds[fp[0]].append(100.0 * (fast[fp] / slow[fp] - 1.0))
-        if not beds:
+        d = paired_difference(data[(slope, "slow", k)], data[(slope, "fast", k)])
+        if d is None:
             continue
-        means = [float(np.mean(v)) for v in beds.values()]
-        m, ci = mean_ci(np.array(means)) if len(means) > 1 else (means[0], float("nan"))
-        pairs[(slope, k)] = {"slope_deg": slope, "time_compression": k, "fast_vs_slow_percent": m,
-                             "ci_percent": ci, "n_pairs": len(common), "n_beds": len(beds)}
+        pairs[(slope, k)] = {"slope_deg": slope, "time_compression": k,
+                             "fast_vs_slow_percent": d["diff_percent"],
+                             "ci_percent": d["diff_ci_percent"], "n_pairs": d["n_pairs"],
+                             "n_beds": d["n_beds"]}
     return {"cases": list(rows.values()), "fast_vs_slow": list(pairs.values())}
 
 

@@ -219,9 +219,10 @@ def entries_section(rows: list[dict]) -> list[str]:
     if not out:
         return []
     return ["", "## Fast entry against slow", "",
-            "At the planet's bench peak (66 N x g / 9.81), paired by bed (both entries run on the "
-            "same beds): the mean over beds of each bed's fast-minus-slow difference, with its 95 % "
-            "CI over beds (`sinkenv.campaign_table.entry_difference`).", "",
+            "At the planet's bench peak (66 N x g / 9.81), paired by footprint (both entries run on "
+            "the same beds and offsets): per bed the mean of its footprints' 100 (fast / slow - 1), "
+            "then the mean over beds with its 95 % CI over beds "
+            "(`sinkenv.campaign_table.paired_difference`).", "",
             "| soil | gravity | slope, deg | beds | slow, mm | fast, mm | fast - slow, % of slow |",
             "|---|---|---|---|---|---|---|"] + out
 
@@ -264,30 +265,47 @@ def sinkage_at(row: dict, load: float) -> float:
     return float(np.interp(load, c["load_N"], c["sinkage_mm"]))
 
 
-def entry_difference(rows: list[dict], slope_deg: float, load: float) -> dict | None:
-    """The fast entry against the slow one at ``slope_deg`` and ``load`` N, paired by bed.
+def paired_difference(slow: dict, fast: dict) -> dict | None:
+    """The fast entry against the slow one, paired by footprint: the one statistic for both
+    the campaign's datasheet (:func:`entry_difference`) and the compression study
+    (``benchmarks/compression_summary.py``).
 
-    A sweep runs both entries on the same beds (one bed per seed, the same footprints on it),
-    so the bed is the pair: per bed, the fast footprints' mean minus the slow footprints'
-    mean; the mean of those over beds with its Student-t 95 % CI (the bed is the independent
-    unit, as in :func:`sinkenv.stats.nested_summary`). Returns ``diff_mm``, ``diff_ci_mm``,
-    ``diff_percent`` and ``diff_ci_percent`` (of the slow mean), ``slow_mm``, ``fast_mm``,
-    ``n_beds`` (beds with both entries), or None where fewer than one bed has both."""
+    ``slow`` and ``fast`` map a footprint ``(seed, offset)`` to its sinkage (mm; the offset
+    may be None for a bed's averaged row). The two entries run on the same beds and offsets,
+    so a footprint is the pair (its patch of the bed is shared, which cancels most of the
+    bed's and the patch's own scatter); footprints without a partner are left out. Per bed:
+    the mean of its pairs' differences ``fast - slow`` (mm) and of their ratios ``100 (fast /
+    slow - 1)`` (%); then the mean over beds with its Student-t 95 % CI (the bed is the
+    independent unit, as in :func:`sinkenv.stats.nested_summary`; ``nan`` with one bed).
+    Returns ``diff_mm``, ``diff_ci_mm``, ``diff_percent``, ``diff_ci_percent``, ``slow_mm``
+    and ``fast_mm`` (the paired footprints' means over beds), ``n_beds``, ``n_pairs``; None
+    where no footprint has both entries."""
     import numpy as np
 
     from sinkenv.stats import mean_ci
 
-    by: dict[tuple[str, str], list[float]] = {}
-    for r in rows:
-        if r["status"] == "ok" and float(r["slope_deg"]) == float(slope_deg):
-            by.setdefault((r["entry"], r["seed"]), []).append(sinkage_at(r, load))
-    seeds = sorted({s for e, s in by if e == "slow"} & {s for e, s in by if e == "fast"})
-    if not seeds:
+    beds: dict = {}
+    for fp in sorted(set(slow) & set(fast), key=str):
+        beds.setdefault(fp[0], []).append((float(slow[fp]), float(fast[fp])))
+    if not beds:
         return None
-    slow = np.array([np.mean(by[("slow", s)]) for s in seeds])
-    fast = np.array([np.mean(by[("fast", s)]) for s in seeds])
-    d, ci = mean_ci(fast - slow)
-    base = float(slow.mean())
-    return {"diff_mm": d, "diff_ci_mm": ci, "diff_percent": 100 * d / base,
-            "diff_ci_percent": 100 * ci / base, "slow_mm": base, "fast_mm": float(fast.mean()),
-            "n_beds": len(seeds)}
+    pairs = [np.array(beds[b]) for b in sorted(beds)]
+    d_mm, ci_mm = mean_ci([float(np.mean(p[:, 1] - p[:, 0])) for p in pairs])
+    d_pc, ci_pc = mean_ci([float(np.mean(100.0 * (p[:, 1] / p[:, 0] - 1.0))) for p in pairs])
+    return {"diff_mm": d_mm, "diff_ci_mm": ci_mm, "diff_percent": d_pc, "diff_ci_percent": ci_pc,
+            "slow_mm": float(np.mean([p[:, 0].mean() for p in pairs])),
+            "fast_mm": float(np.mean([p[:, 1].mean() for p in pairs])),
+            "n_beds": len(pairs), "n_pairs": int(sum(len(p) for p in pairs))}
+
+
+def entry_difference(rows: list[dict], slope_deg: float, load: float) -> dict | None:
+    """The fast entry against the slow one at ``slope_deg`` and ``load`` N, the campaign's rows
+    paired by footprint (:func:`paired_difference`; a row without a footprint offset is its
+    bed's mean and pairs with the same bed's); None where no footprint has both entries."""
+    by: dict[str, dict] = {"slow": {}, "fast": {}}
+    for r in rows:
+        if (r["status"] == "ok" and float(r["slope_deg"]) == float(slope_deg)
+                and r["entry"] in by):
+            fp = (str(r["seed"]), str(r.get("footprint_mm") or "") or None)
+            by[r["entry"]][fp] = sinkage_at(r, load)
+    return paired_difference(by["slow"], by["fast"])

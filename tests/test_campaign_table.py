@@ -67,11 +67,11 @@ def test_a_slope_failures_run_out_is_read_from_its_message():
 def _row(entry, seed, x, z66, slope=0.0, status="ok"):
     loads = [5.0, 66.0, 99.0]
     return {"key": f"dem|toyoura|earth|{slope:g}|{entry}|4|{seed}|x{x}|peak1.5", "status": status,
-            "slope_deg": str(slope), "entry": entry, "seed": str(seed),
+            "slope_deg": str(slope), "entry": entry, "seed": str(seed), "footprint_mm": f"{x:.1f}",
             "curve": json.dumps({"load_N": loads, "sinkage_mm": [0.0, z66, 1.5 * z66]})}
 
 
-def test_fast_against_slow_is_paired_by_bed_with_its_ci_over_beds():
+def test_fast_against_slow_is_paired_by_footprint_with_its_ci_over_beds():
     from sinkenv.campaign_table import entry_difference
     from sinkenv.stats import mean_ci
 
@@ -80,16 +80,28 @@ def test_fast_against_slow_is_paired_by_bed_with_its_ci_over_beds():
     rows = [_row("slow", s, x, z) for s, zs in slow.items() for x, z in zip((-30, 30), zs)]
     rows += [_row("fast", s, x, z + shift[s]) for s, zs in slow.items() for x, z in zip((-30, 30), zs)]
     rows += [_row("fast", 3, 0, 50.0), _row("slow", 2, 0, 0.0, status="error"),
+             _row("fast", 2, 0, 30.0),  # its slow partner errored: unpaired
              _row("slow", 0, 0, 99.0, slope=5.0)]  # an unpaired bed, an error, another slope
     d = entry_difference(rows, 0.0, 66.0)
-    assert d["n_beds"] == 3 and d["slow_mm"] == pytest.approx(12.0)
+    assert (d["n_beds"], d["n_pairs"]) == (3, 6) and d["slow_mm"] == pytest.approx(12.0)
     assert (d["diff_mm"], d["diff_ci_mm"]) == pytest.approx(mean_ci([1.0, 1.2, 0.8]))
     # paired, the CI is the shift's scatter, not the beds' (which are 4 mm apart)
-    assert d["diff_ci_mm"] < 0.6 and d["diff_percent"] == pytest.approx(100 * 1.0 / 12.0)
+    assert d["diff_ci_mm"] < 0.6
+    # the percent is each footprint's, averaged per bed, then over beds
+    per_bed = [sum(100 * shift[s] / z for z in zs) / 2 for s, zs in slow.items()]
+    assert (d["diff_percent"], d["diff_ci_percent"]) == pytest.approx(mean_ci(per_bed))
     assert entry_difference(rows, 40.0, 66.0) is None
     assert entry_difference(rows, 0.0, 99.0)["diff_mm"] == pytest.approx(1.5)
     with pytest.raises(ValueError, match="load 120 N is outside the row's curve"):
         entry_difference(rows, 0.0, 120.0)
+
+
+def test_a_bed_without_footprint_offsets_pairs_its_averaged_rows():
+    from sinkenv.campaign_table import paired_difference
+
+    d = paired_difference({(0, None): 10.0, (1, None): 20.0}, {(0, None): 11.0, (1, None): 22.0})
+    assert (d["diff_mm"], d["diff_percent"], d["n_beds"]) == pytest.approx((1.5, 10.0, 2))
+    assert paired_difference({(0, None): 10.0}, {(1, None): 10.0}) is None
 
 
 def test_the_datasheet_compares_the_entries_where_a_bed_has_both():
@@ -107,6 +119,7 @@ def test_the_datasheet_compares_the_entries_where_a_bed_has_both():
             for s in (0, 1, 2)] + [full(_row("slow", 0, 0, 20.0, slope=5.0))]
     text = datasheet(rows, Path("t.csv"))
     assert "## Fast entry against slow" in text
-    assert "| toyoura | earth | 0 | 3 | 11.00 | 12.00 | +9.1 +- 0.0 |" in text
+    # per footprint +10.0 / +9.1 / +8.3 %: their mean and t-CI over the 3 beds
+    assert "| toyoura | earth | 0 | 3 | 11.00 | 12.00 | +9.1 +- 2.1 |" in text
     assert "| toyoura | earth | 5 |" not in text  # no bed has both entries there
     assert "## Fast entry against slow" not in datasheet(rows[-1:], Path("t.csv"))
