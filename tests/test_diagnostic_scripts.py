@@ -1,6 +1,7 @@
-"""The two diagnostics of the compression and slope studies change what they say they change:
-``benchmarks/dashpot_scale.py`` every dashpot the engine and the grain-tool contacts compute,
-``benchmarks/finger_stiffness.py`` the finger springs of the bench's model, and nothing else."""
+"""The one-footprint variants of the compression and slope studies
+(``benchmarks/footprint_variant.py``) change what they say they change: every dashpot the
+engine and the grain-tool contacts compute, or the finger springs of the bench's model, and
+nothing else."""
 
 import numpy as np
 import pytest
@@ -11,11 +12,11 @@ from sinkenv.dem.materials import load_material
 
 
 def test_the_dashpot_divisor_reaches_every_coefficient_of_a_contact(monkeypatch):
-    dashpot = load_script("benchmarks/dashpot_scale.py")
+    variant = load_script("benchmarks/footprint_variant.py")
     monkeypatch.setattr(contact, "dashpot_constants", contact.dashpot_constants)  # restored after
     sand = load_material("toyoura")
     before = contact.contact_constants(sand)
-    dashpot._divide_dashpots(4.0)
+    variant.divide_dashpots(4.0)
     after = contact.contact_constants(sand)
     assert (after.cn, after.ct, after.cr) == pytest.approx((before.cn / 4, before.ct / 4,
                                                             before.cr / 4))
@@ -24,12 +25,11 @@ def test_the_dashpot_divisor_reaches_every_coefficient_of_a_contact(monkeypatch)
                                                                 before.mu, before.mu_r)
 
 
-@pytest.mark.parametrize("script, flag", [("dashpot_scale", "--dashpot-divisor"),
-                                          ("finger_stiffness", "--hinge-factor")])
-def test_a_factor_out_of_range_is_refused_by_name(script, flag, capsys):
-    module = load_script(f"benchmarks/{script}.py")
+@pytest.mark.parametrize("flag", ["--dashpot-divisor", "--hinge-factor", "--slider-factor"])
+def test_a_factor_out_of_range_is_refused_by_name(flag, capsys):
+    variant = load_script("benchmarks/footprint_variant.py")
     with pytest.raises(SystemExit):
-        module.main([flag, "1000"])
+        variant.main([flag, "1000"])
     assert flag in capsys.readouterr().err
 
 
@@ -37,8 +37,8 @@ def test_scaled_fingers_scale_the_hinges_and_slides_only():
     from sinkenv.bench.simulation import GripperBench
     from sinkenv.model import GripperIndex
 
-    fingers = load_script("benchmarks/finger_stiffness.py")
-    plain, scaled = GripperBench(), fingers.scaled_fingers(3.0, 0.5)()
+    variant = load_script("benchmarks/footprint_variant.py")
+    plain, scaled = GripperBench(), variant.scaled_fingers(3.0, 0.5)()
     ix = GripperIndex.of(plain.model)
     k0, k1 = plain.model.jnt_stiffness, scaled.model.jnt_stiffness
     np.testing.assert_allclose(k1[ix.hinge_joints], 3.0 * k0[ix.hinge_joints])

@@ -1,0 +1,120 @@
+"""One footprint of the DEM bench with one part of the model changed: the dashpots or the fingers.
+
+    python benchmarks/footprint_variant.py [--dashpot-divisor D] [--hinge-factor F]
+        [--slider-factor F] [--time-compression K] [--slope 0] [--entry slow] [--seed 0]
+        [--offset-mm 0] --json PATH
+
+Two questions of docs/validation.md, each a one-footprint diagnostic (bed ``--seed``, offset
+``--offset-mm``, the cached bed prepared as always; only the run is changed):
+
+- ``--dashpot-divisor D``: is the load ramp's rate effect the contacts' viscous forces? A
+  compression K runs every velocity K times faster, so a dashpot force ``c v`` is K times the
+  bench's; D = K gives back the bench's viscous forces at the compression's cost. It divides
+  the normal, tangential and rolling dashpots of every contact (grain-grain, grain-wall,
+  grain-tool) by wrapping :func:`sinkenv.dem.contact.dashpot_constants` before the engine is
+  built ("The load ramp's compression").
+- ``--hinge-factor F`` / ``--slider-factor F``: how much of the sinkage is the fingers' own
+  give? The gripper's springs are not published (mjcf/README.md: the 32 phalanx hinges' 15 N
+  m/rad and the 8 slides' 2000 N/m are chosen); this multiplies their stiffnesses after the
+  model is built, and records the joints' final deflections ("The fingers' unpublished
+  stiffness").
+
+Nothing in the DEM code (and its code version) changes: the variants are applied from here.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+from sinkenv.io import provenance, write_json_atomic
+
+#: each factor's flag and allowed range
+RANGES = {"--dashpot-divisor": (0.01, 100.0), "--hinge-factor": (0.05, 20.0),
+          "--slider-factor": (0.05, 20.0)}
+
+
+def divide_dashpots(divisor: float) -> None:
+    """Every (cn, ct, cr) the engine and the grain-tool contacts compute from now on, / divisor."""
+    import sinkenv.dem.contact as contact
+
+    original = contact.dashpot_constants
+
+    def divided(*args):
+        return tuple(c / divisor for c in original(*args))
+
+    contact.dashpot_constants = divided
+
+
+def scaled_fingers(hinge_factor: float, slider_factor: float):
+    """A :class:`~sinkenv.bench.simulation.GripperBench` whose phalanx hinges' and finger
+    slides' spring stiffnesses are the model's times the factors."""
+    from sinkenv.bench.simulation import GripperBench
+    from sinkenv.model import GripperIndex
+
+    class ScaledFingers(GripperBench):
+        def __init__(self, *args, **kw):
+            super().__init__(*args, **kw)
+            ix = GripperIndex.of(self.model)
+            self.model.jnt_stiffness[ix.hinge_joints] *= hinge_factor
+            self.model.jnt_stiffness[ix.slider_joints] *= slider_factor
+
+    return ScaledFingers
+
+
+def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
+        dashpot_divisor: float = 1.0, hinge_factor: float = 1.0,
+        slider_factor: float = 1.0) -> dict:
+    import sinkenv.bench.cases as cases
+    from sinkenv.bench import BenchCase, DEMSettings
+    from sinkenv.model import GripperIndex
+
+    if dashpot_divisor != 1.0:
+        divide_dashpots(dashpot_divisor)
+    if (hinge_factor, slider_factor) != (1.0, 1.0):
+        # BenchCase.simulate builds its bench through this name
+        cases.GripperBench = scaled_fingers(hinge_factor, slider_factor)
+    dem = DEMSettings(time_compression=k, seeds=(seed,), footprints=(1e-3 * offset_mm,))
+    wall = time.perf_counter()
+    bench, result = BenchCase(slope_deg=slope, entry=entry, backend="dem",
+                              dem=dem).simulate(False, 1e-3 * offset_mm, seed)
+    ix = GripperIndex.of(bench.model)
+    q = lambda j: float(bench.data.qpos[bench.model.jnt_qposadr[j]])  # noqa: E731
+    return {"slope_deg": slope, "entry": entry, "time_compression": k, "seed": seed,
+            "offset_mm": offset_mm, "dashpot_divisor": dashpot_divisor,
+            "hinge_factor": hinge_factor, "slider_factor": slider_factor,
+            "sinkage_mm": 1e3 * result.sinkage_m, "wall_s": time.perf_counter() - wall,
+            "slider_mm": [1e3 * q(j) for j in ix.slider_joints],
+            "hinge_deg": [math.degrees(q(j)) for j in ix.hinge_joints],
+            "curve": {"load_N": list(map(float, result.curve.load_N)),
+                      "sinkage_mm": [1e3 * float(z) for z in result.curve.sinkage_m]},
+            "provenance": provenance()}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    for flag in RANGES:
+        ap.add_argument(flag, type=float, default=1.0)
+    ap.add_argument("--time-compression", type=float, default=5.0)
+    ap.add_argument("--slope", type=float, default=0.0)
+    ap.add_argument("--entry", choices=("slow", "fast"), default="slow")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--offset-mm", type=float, default=0.0)
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args(argv)
+    for flag, (lo, hi) in RANGES.items():
+        v = getattr(a, flag[2:].replace("-", "_"))
+        if not lo <= v <= hi:
+            ap.error(f"{flag} must be in [{lo:g}, {hi:g}], got {v:g}")
+    r = run(a.slope, a.entry, a.time_compression, a.seed, a.offset_mm, a.dashpot_divisor,
+            a.hinge_factor, a.slider_factor)
+    print(f"{a.slope:g} deg, {a.entry}, x{a.time_compression:g}, bed {a.seed}, x "
+          f"{a.offset_mm:+g} mm; dashpots / {a.dashpot_divisor:g}, hinges x{a.hinge_factor:g}, "
+          f"slides x{a.slider_factor:g}: {r['sinkage_mm']:.2f} mm; proximal hinges "
+          f"{', '.join(f'{d:.1f}' for d in r['hinge_deg'][::4])} deg; wall {r['wall_s']:.0f} s")
+    if a.json:
+        write_json_atomic(a.json, r)
+
+
+if __name__ == "__main__":
+    main()
