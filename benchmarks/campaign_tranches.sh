@@ -8,6 +8,8 @@
 #
 #   bash benchmarks/campaign_tranches.sh                 # every tranche, in order
 #   bash benchmarks/campaign_tranches.sh regolith:moon   # one (or several) of them
+#   PRIORITY="15,35:slow 25,35:fast" bash benchmarks/campaign_tranches.sh toyoura:earth
+#       # those slopes and entries first (into the same table), then the rest of the tranche
 #
 # Cost on 2 cores (2026-12, AMD EPYC) at the load law's default compression x5 (since
 # 2026-12-21): about 10 min a row on a worker (2.5 x the x10 rows', whose tranche took 11.3 h
@@ -35,9 +37,14 @@ for tranche in "${tranches[@]}"; do
     gravity=${tranche##*:}
     version=$(python -c "from sinkenv.io import code_version; print(code_version('dem'))")
     echo "== $(date -u +%FT%TZ) tranche $soil / $gravity, code version $version"
+    grid=(--soils "$soil" --gravities "$gravity" --seeds 0,1,2 --footprints-mm=-30,0,30
+          --peak-factor 1.5 --workers "${WORKERS:-2}"
+          --out "benchmarks/results/campaign_${soil}_${gravity}.csv")
+    for first in ${PRIORITY:-}; do
+        echo "== $(date -u +%FT%TZ) first: slopes ${first%%:*}, entries ${first##*:}"
+        python -m sinkenv sweep --backend dem --slopes "${first%%:*}" --entries "${first##*:}" "${grid[@]}"
+    done
     python -m sinkenv sweep --backend dem --slopes 0,5,10,15,20,25,30,35,40 --entries slow,fast \
-        --soils "$soil" --gravities "$gravity" --seeds 0,1,2 --footprints-mm=-30,0,30 \
-        --peak-factor 1.5 --workers "${WORKERS:-2}" \
-        --out "benchmarks/results/campaign_${soil}_${gravity}.csv"
+        "${grid[@]}"
 done
 echo "== $(date -u +%FT%TZ) done: ${tranches[*]}"
