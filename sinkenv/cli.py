@@ -111,27 +111,118 @@ def _distilled_runs(args: argparse.Namespace) -> list:
                                                 args.peak_load)) for s in args.slopes]
 
 
+#: ``sinkenv bench`` arguments that do not change a case's result (how it is reported)
+_NOT_IN_REQUEST = ("json", "plot", "quiet", "slopes", "func", "verbose", "command")
+
+
+def _bench_request(args: argparse.Namespace) -> dict:
+    """What a ``sinkenv bench --json`` file's cases were run with: every option that changes a
+    result, and the code version that computes it (the DEM scope for the DEM, else all). A
+    file resumes only a run of the same request."""
+    from sinkenv.io import code_version
+
+    options = {k: v for k, v in sorted(vars(args).items()) if k not in _NOT_IN_REQUEST}
+    options = json.loads(json.dumps(options, default=str))  # as the file stores them
+    scope = "dem" if getattr(args, "backend", None) == "dem" else "all"
+    return {"options": options, "code_version": code_version(scope), "scope": scope}
+
+
+def _case_key(fields: dict) -> tuple:
+    return (float(fields["slope_deg"]), fields["entry"], fields["soil"], str(fields["gravity"]))
+
+
+def _resumed(path: Path | None, request: dict) -> dict:
+    """The cases (and slope failures) a ``--json`` file already holds for this request, by
+    case: {key: ("case", dict) | ("failed", dict)}. A file of another request is refused (a
+    rerun must not overwrite results computed with other options or code)."""
+    if path is None or not Path(path).is_file():
+        return {}
+    try:
+        old = json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f"--json {path} exists and is not a sinkenv bench file ({exc}); give "
+                         "another path or remove it") from None
+    if old.get("request") != request:
+        theirs = (old.get("request") or {}).get("code_version", "none recorded")
+        raise ValueError(f"--json {path} holds a run of other options or code (its code "
+                         f"version {theirs}, this one {request['code_version']}): give another "
+                         "path, or remove it to start again")
+    done = {}
+    for c in old.get("cases", []):
+        done[_case_key({**c, "gravity": c["gravity_arg"]})] = ("case", c)
+    for f in old.get("failed", []):
+        done[_case_key(f)] = ("failed", f)
+    return done
+
+
+def _table_result(d: dict):
+    """A :class:`~sinkenv.bench.simulation.BenchResult` rebuilt from a resumed case's dict,
+    enough for :func:`~sinkenv.bench.format_table` (the joint-limit checks are not in the
+    file: nan)."""
+    from sinkenv.bench.simulation import BenchResult, LoadCurve
+
+    core = ("slope_deg", "entry", "soil", "gravity", "backend", "mount", "peak_load_N",
+            "sinkage_mm", "curve", "palm_speed_end_mm_s", "wall_s", "sim_time_s", "gravity_arg")
+    curve = LoadCurve(load_N=list(d["curve"]["load_N"]),
+                      sinkage_m=[1e-3 * z for z in d["curve"]["sinkage_mm"]])
+    nan = float("nan")
+    return BenchResult(slope_deg=d["slope_deg"], entry=d["entry"], gravity=d["gravity"],
+                       backend=d["backend"], peak_load_N=d["peak_load_N"],
+                       sinkage_m=1e-3 * d["sinkage_mm"], curve=curve,
+                       palm_speed_end=1e-3 * d["palm_speed_end_mm_s"],
+                       max_limit_violation_rad=nan, max_limit_violation_m=nan,
+                       wall_s=d["wall_s"], sim_time_s=d["sim_time_s"], soil=d["soil"],
+                       mount=d["mount"], extras={k: v for k, v in d.items() if k not in core})
+
+
 def _report_bench(args: argparse.Namespace, runs: list, ground: str) -> int:
     """Run each ``(case fields, run)`` of ``sinkenv bench``; print the table, write the JSON
-    and the plot. A slope failure is reported (stderr, the JSON's ``failed``), not a sinkage."""
+    and the plot. A slope failure is reported (stderr, the JSON's ``failed``), not a sinkage.
+
+    With ``--json`` the file is rewritten (atomically) after every case, with the request it
+    was run for, and a rerun of the same request resumes it: the cases it holds are not run
+    again (a long ``--slopes all`` survives a stop, losing at most the case under way)."""
     from sinkenv.bench import format_table
     from sinkenv.errors import SlopeFailure
-    from sinkenv.io import write_json_atomic
+    from sinkenv.io import provenance, write_json_atomic
 
-    results, failed = [], []
+    request = _bench_request(args) if args.json else None
+    done = _resumed(args.json, request) if args.json else {}
+    if done:
+        print(f"resuming {args.json}: {len(done.keys() & {_case_key(f) for f, _ in runs})} of "
+              f"{len(runs)} cases already there", file=sys.stderr)
+    results, dicts, failed = [], [], []
+    asked = {_case_key(fields) for fields, _ in runs}
+    # cases of the file that this run does not ask for (other slopes) stay in it
+    kept = [v for k, v in done.items() if k not in asked]
+
+    def save(complete: bool) -> None:
+        if args.json:
+            write_json_atomic(args.json, {
+                "cases": dicts + [d for kind, d in kept if kind == "case"],
+                "failed": failed + [d for kind, d in kept if kind == "failed"],
+                "request": request, "complete": complete, "provenance": provenance()})
+
     for fields, run in runs:
-        try:
-            results.append(run())
-        except SlopeFailure as exc:
-            failed.append({**fields, "slope_failed": True, "error": str(exc)})
-            print(f"slope {fields['slope_deg']:g} deg: {exc}", file=sys.stderr)
+        kind, old = done.get(_case_key(fields), (None, None))
+        if kind == "case":
+            results.append(_table_result(old))
+            dicts.append(old)
+        elif kind == "failed":
+            failed.append(old)
+            print(f"slope {fields['slope_deg']:g} deg: {old['error']} (from {args.json})",
+                  file=sys.stderr)
+        else:
+            try:
+                results.append(run())
+                dicts.append({**results[-1].as_dict(), "gravity_arg": str(fields["gravity"])})
+            except SlopeFailure as exc:
+                failed.append({**fields, "slope_failed": True, "error": str(exc)})
+                print(f"slope {fields['slope_deg']:g} deg: {exc}", file=sys.stderr)
+            save(complete=False)
     print(format_table(results))
-    dicts = [r.as_dict() for r in results]
     if args.json:
-        from sinkenv.io import provenance
-
-        write_json_atomic(args.json, {"cases": dicts, "failed": failed,
-                                      "provenance": provenance()})
+        save(complete=True)
         print(f"wrote {args.json}")
     if args.plot:
         from sinkenv.plots import plot_load_sinkage
