@@ -10,8 +10,8 @@ Reads the one-footprint JSONs that ``benchmarks/compression_convergence.sh`` wri
 means with its 95 % CI over beds (:func:`sinkenv.stats.nested_summary`), and for each
 (slope, compression) the fast entry against the slow paired by footprint (the same bed and
 offset; :func:`sinkenv.campaign_table.paired_difference`, the campaign datasheet's statistic
-too), mean +- 95 % CI over the beds' mean differences. ``--plot`` draws the sinkage against the compression, each entry's
-ensemble means with their CI as error bars, and the single-footprint runs of ``--single``
+too), mean +- 95 % CI over the beds' mean ratios. ``--plot`` draws the sinkage against the
+compression, each entry's ensemble means with their CI as error bars, and the single-footprint runs of ``--single``
 (``slow_tc<K>.json`` / ``fast_tc<K>.json``, bed 0 at x = 0) as open markers. ``--campaign`` adds a campaign table's rows (at ``--campaign-compression``, default x10:
 the archived table), read at 66 N off each row's curve, for comparison.
 """

@@ -306,6 +306,7 @@ def entry_difference(rows: list[dict], slope_deg: float, load: float) -> dict | 
     for r in rows:
         if (r["status"] == "ok" and float(r["slope_deg"]) == float(slope_deg)
                 and r["entry"] in by):
-            fp = (str(r["seed"]), str(r.get("footprint_mm") or "") or None)
+            x = r.get("footprint_mm")  # empty in a bed's averaged row
+            fp = (str(r["seed"]), None if x in (None, "") else str(x))
             by[r["entry"]][fp] = sinkage_at(r, load)
     return paired_difference(by["slow"], by["fast"])

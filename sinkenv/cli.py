@@ -188,11 +188,11 @@ def _report_bench(args: argparse.Namespace, runs: list, ground: str) -> int:
 
     request = _bench_request(args) if args.json else None
     done = _resumed(args.json, request) if args.json else {}
-    if done:
-        print(f"resuming {args.json}: {len(done.keys() & {_case_key(f) for f, _ in runs})} of "
-              f"{len(runs)} cases already there", file=sys.stderr)
-    results, dicts, failed = [], [], []
     asked = {_case_key(fields) for fields, _ in runs}
+    if done:
+        print(f"resuming {args.json}: {len(done.keys() & asked)} of {len(runs)} cases already "
+              "there", file=sys.stderr)
+    results, dicts, failed = [], [], []
     # cases of the file that this run does not ask for (other slopes) stay in it
     kept = [v for k, v in done.items() if k not in asked]
 
