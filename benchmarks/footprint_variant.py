@@ -1,11 +1,13 @@
 """One footprint of the DEM bench with one part of the model changed: the dashpots or the fingers.
 
     python benchmarks/footprint_variant.py [--dashpot-divisor D] [--hinge-factor F]
-        [--slider-factor F] [--time-compression K] [--slope 0] [--entry slow] [--seed 0]
-        [--offset-mm 0] --json PATH
+        [--slider-factor F] [--sliding-friction MU --rolling-friction MU_R]
+        [--time-compression K] [--slope 0] [--entry slow] [--seed 0] [--offset-mm 0]
+        [--json PATH]
 
-Two questions of docs/validation.md, each a one-footprint diagnostic (bed ``--seed``, offset
-``--offset-mm``, the cached bed prepared as always; only the run is changed):
+Three questions of docs/validation.md, each a one-footprint diagnostic (bed ``--seed``, offset
+``--offset-mm``, the cached bed prepared as always; only the run is changed, except for the
+grains' friction, which makes beds of their own):
 
 - ``--dashpot-divisor D``: is the load ramp's rate effect the contacts' viscous forces? A
   compression K runs every velocity K times faster, so a dashpot force ``c v`` is K times the
@@ -18,6 +20,14 @@ Two questions of docs/validation.md, each a one-footprint diagnostic (bed ``--se
   m/rad and the 8 slides' 2000 N/m are chosen); this multiplies their stiffnesses after the
   model is built, and records the joints' final deflections ("The fingers' unpublished
   stiffness").
+- ``--sliding-friction MU`` / ``--rolling-friction MU_R``: the grains' sliding and rolling
+  friction (default the study's 0.65 and the repose-fitted 0.314 for Toyoura). Do the slopes
+  trade against the flat differently when a higher sliding friction with a lower rolling
+  friction gives the same angle of repose (``benchmarks/repose_ensemble.py
+  --sliding-friction MU --rolling-friction MU_R`` measures the pair's heaps)? The beds are
+  filled, settled and tilted with this material (their cache key holds it, so they are
+  built once and kept apart from the defaults'); the gripper's and the walls' contacts take
+  the grains' friction as always ("A higher sliding friction at the same repose").
 
 Nothing in the DEM code (and its code version) changes: the variants are applied from here.
 """
@@ -32,6 +42,8 @@ from sinkenv.io import provenance, write_json_atomic
 #: each factor's flag and allowed range
 RANGES = {"--dashpot-divisor": (0.01, 100.0), "--hinge-factor": (0.05, 20.0),
           "--slider-factor": (0.05, 20.0)}
+#: the grains' friction coefficients (default None: the model's)
+FRICTIONS = {"--sliding-friction": (0.05, 2.0), "--rolling-friction": (0.0, 2.0)}
 
 
 def divide_dashpots(divisor: float) -> None:
@@ -62,9 +74,28 @@ def scaled_fingers(hinge_factor: float, slider_factor: float):
     return ScaledFingers
 
 
+def grain_friction(sliding: float | None, rolling: float | None) -> None:
+    """Every bed prepared from now on is made of grains with this sliding and rolling
+    friction (None keeps the model's)."""
+    import sinkenv.beds as beds
+
+    original = beds.soil_material
+
+    def changed(soil: str, radius: float, calibrated: bool = True):
+        mat = original(soil, radius, calibrated)
+        if sliding is not None:
+            mat = mat.replace(friction=sliding)
+        if rolling is not None:
+            mat = mat.replace(rolling_friction=rolling)
+        return mat
+
+    beds.soil_material = changed
+
+
 def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
         dashpot_divisor: float = 1.0, hinge_factor: float = 1.0,
-        slider_factor: float = 1.0) -> dict:
+        slider_factor: float = 1.0, sliding_friction: float | None = None,
+        rolling_friction: float | None = None) -> dict:
     import sinkenv.bench.cases as cases
     from sinkenv.bench import BenchCase, DEMSettings
     from sinkenv.model import GripperIndex
@@ -74,6 +105,8 @@ def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
     if (hinge_factor, slider_factor) != (1.0, 1.0):
         # BenchCase.simulate builds its bench through this name
         cases.GripperBench = scaled_fingers(hinge_factor, slider_factor)
+    if (sliding_friction, rolling_friction) != (None, None):
+        grain_friction(sliding_friction, rolling_friction)
     dem = DEMSettings(time_compression=k, seeds=(seed,), footprints=(1e-3 * offset_mm,))
     wall = time.perf_counter()
     bench, result = BenchCase(slope_deg=slope, entry=entry, backend="dem",
@@ -83,6 +116,7 @@ def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
     return {"slope_deg": slope, "entry": entry, "time_compression": k, "seed": seed,
             "offset_mm": offset_mm, "dashpot_divisor": dashpot_divisor,
             "hinge_factor": hinge_factor, "slider_factor": slider_factor,
+            "sliding_friction": sliding_friction, "rolling_friction": rolling_friction,
             "sinkage_mm": 1e3 * result.sinkage_m, "wall_s": time.perf_counter() - wall,
             "slider_mm": [1e3 * q(j) for j in ix.slider_joints],
             "hinge_deg": [math.degrees(q(j)) for j in ix.hinge_joints],
@@ -95,6 +129,8 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     for flag in RANGES:
         ap.add_argument(flag, type=float, default=1.0)
+    for flag in FRICTIONS:
+        ap.add_argument(flag, type=float, default=None)
     ap.add_argument("--time-compression", type=float, default=5.0)
     ap.add_argument("--slope", type=float, default=0.0)
     ap.add_argument("--entry", choices=("slow", "fast"), default="slow")
@@ -106,11 +142,16 @@ def main(argv=None) -> None:
         v = getattr(a, flag[2:].replace("-", "_"))
         if not lo <= v <= hi:
             ap.error(f"{flag} must be in [{lo:g}, {hi:g}], got {v:g}")
+    for flag, (lo, hi) in FRICTIONS.items():
+        v = getattr(a, flag[2:].replace("-", "_"))
+        if v is not None and not lo <= v <= hi:
+            ap.error(f"{flag} must be in [{lo:g}, {hi:g}], got {v:g}")
     r = run(a.slope, a.entry, a.time_compression, a.seed, a.offset_mm, a.dashpot_divisor,
-            a.hinge_factor, a.slider_factor)
+            a.hinge_factor, a.slider_factor, a.sliding_friction, a.rolling_friction)
     print(f"{a.slope:g} deg, {a.entry}, x{a.time_compression:g}, bed {a.seed}, x "
           f"{a.offset_mm:+g} mm; dashpots / {a.dashpot_divisor:g}, hinges x{a.hinge_factor:g}, "
-          f"slides x{a.slider_factor:g}: {r['sinkage_mm']:.2f} mm; proximal hinges "
+          f"slides x{a.slider_factor:g}, grain friction {a.sliding_friction or 'model'} / "
+          f"{a.rolling_friction or 'model'}: {r['sinkage_mm']:.2f} mm; proximal hinges "
           f"{', '.join(f'{d:.1f}' for d in r['hinge_deg'][::4])} deg; wall {r['wall_s']:.0f} s")
     if a.json:
         write_json_atomic(a.json, r)

@@ -59,26 +59,36 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--soil", choices=["toyoura", "regolith"], default="toyoura")
     ap.add_argument("--seeds", type=parse_seeds, default=parse_seeds("0-15"))
     ap.add_argument("--rolling-friction", type=float, default=None)
+    ap.add_argument("--sliding-friction", type=float, default=None,
+                    help="the grains' sliding friction (default the study's: Toyoura 0.65); "
+                         "a trade of sliding against rolling friction at one repose angle")
     ap.add_argument("--json", type=Path, default=Path("benchmarks/results/repose_ensemble.json"))
     ap.add_argument("--plot", type=Path, default=None)
     ap.add_argument("--plot-only", action="store_true")
     args = ap.parse_args(argv)
 
-    from sinkenv.repose import repose_angle, target_angle
+    from sinkenv.repose import lifting_cylinder, target_angle
     from sinkenv.soils import soil_material
+    from sinkenv.validation import check_range
 
     table = json.loads(args.json.read_text()) if args.json.is_file() else {"runs": {}}
     mur = (args.rolling_friction if args.rolling_friction is not None
            else soil_material(args.soil, 0.004).rolling_friction)
+    mat = soil_material(args.soil, 0.004).replace(rolling_friction=mur)
     key = f"{args.soil}|mu_r={mur:.6g}|{target_name()}"
+    if args.sliding_friction is not None:
+        mat = mat.replace(friction=check_range("sliding_friction", args.sliding_friction, 0.0, 2.0))
+        key = f"{args.soil}|mu_r={mur:.6g}|mu={mat.friction:.6g}|{target_name()}"
     run = table["runs"].setdefault(key, {"soil": args.soil, "rolling_friction": mur,
+                                         "sliding_friction": mat.friction,
                                          "target": target_name(), "heaps": {}})
     if not args.plot_only:
         todo = [s for s in args.seeds if str(s) not in run["heaps"]]
         for s in tqdm(todo, desc=f"heaps {key}", unit="heap"):
             t0 = time.perf_counter()
-            res = repose_angle(args.soil, 0.004, (s,), rolling_friction=mur, progress=False)
-            run["heaps"][str(s)] = {"angle_deg": res["angle_deg"],
+            # one heap: what repose_angle(soil, 0.004, (s,), ...) runs, with this material
+            res = lifting_cylinder(mat, radius=0.004, seed=s, progress=False)
+            run["heaps"][str(s)] = {"angle_deg": res.angle_deg,
                                     "wall_s": time.perf_counter() - t0,
                                     "date": time.strftime("%Y-%m-%d"),
                                     "provenance": provenance()}

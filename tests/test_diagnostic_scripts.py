@@ -46,3 +46,36 @@ def test_scaled_fingers_scale_the_hinges_and_slides_only():
     rest = np.setdiff1d(np.arange(plain.model.njnt), np.r_[ix.hinge_joints, ix.slider_joints])
     np.testing.assert_array_equal(k1[rest], k0[rest])
     assert k0[ix.hinge_joints].min() > 0 and k0[ix.slider_joints].min() > 0
+
+
+def test_grain_friction_makes_beds_of_their_own_material(monkeypatch):
+    import sinkenv.beds as beds
+    from sinkenv.bench import DEMSettings
+
+    variant = load_script("benchmarks/footprint_variant.py")
+    monkeypatch.setattr(beds, "soil_material", beds.soil_material)  # restored after
+    spec = DEMSettings().bed_spec("toyoura", 25.0, 9.81, seed=0)
+    default_key, default_mat = spec.key(), spec.material()
+    variant.grain_friction(1.0, 0.2)
+    mat = spec.material()
+    assert (mat.friction, mat.rolling_friction) == (1.0, 0.2)
+    # the rest of the material is the model's, and the bed is cached apart from the default
+    assert mat.replace(friction=default_mat.friction,
+                       rolling_friction=default_mat.rolling_friction) == default_mat
+    assert spec.key() != default_key
+
+
+@pytest.mark.parametrize("flag", ["--sliding-friction", "--rolling-friction"])
+def test_a_friction_out_of_range_is_refused_by_name(flag, capsys):
+    variant = load_script("benchmarks/footprint_variant.py")
+    with pytest.raises(SystemExit):
+        variant.main([flag, "5"])
+    assert flag in capsys.readouterr().err
+
+
+def test_the_repose_ensemble_refuses_a_sliding_friction_out_of_range(tmp_path):
+    ensemble = load_script("benchmarks/repose_ensemble.py")
+    with pytest.raises(ValueError, match="sliding_friction"):
+        ensemble.main(["--sliding-friction", "3", "--seeds", "0",
+                       "--json", str(tmp_path / "r.json")])
+    assert not (tmp_path / "r.json").exists()  # nothing run, nothing written
