@@ -159,7 +159,7 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
                and float(r["wall_s"]) == float(r["wall_s"]))
     stamps = sorted(r["finished_at"] for r in rows)
     lines = [f"# {path.name}: a campaign as data", "",
-             f"{len(rows)} rows" + (f" of the {len(planned)} planned" if planned else "")
+             f"{len(rows)} rows" + _plan_phrase(rows, planned)
              + f": {len(status['ok'])} ok, {len(status['slope_failure'])} slope "
              f"failures, {len(status['error'])} errors. One row per bed and footprint of a case "
              "(columns: `sinkenv/campaign_table.py`); `curve` holds the load-sinkage curve as JSON.",
@@ -169,7 +169,8 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
              f"- Wall time: {wall / 3600:.2f} h summed over the rows"
              + (f", finished {stamps[0]} to {stamps[-1]}" if stamps else ""),
              "- Regenerate or resume (finished rows are kept; a table of another code version is "
-             "refused):", "", f"      {regenerate_command(planned or rows, path)}" if rows else "", "",
+             "refused):", "", f"      {regenerate_command(list(planned or []) + rows, path)}" if rows
+             else "", "",
              "## Cases", "",
              "| backend | soil | gravity | entry | slope, deg | peak load, N | rows ok / failed / error | "
              "sinkage at the peak, mean of the ok rows, mm |", "|---|---|---|---|---|---|---|---|"]
@@ -196,6 +197,20 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
     lines += ["", "## Errors", ""]
     lines += [f"- `{r['key']}`: {r.get('message') or ''}" for r in status["error"]] or ["None."]
     return "\n".join(lines) + "\n"
+
+
+def _plan_phrase(rows: list[dict], planned: list[dict] | None) -> str:
+    """How the rows stand to the last sweep's grid: "of the N planned" when that grid holds
+    them all; otherwise (a sweep of a part first, `PRIORITY` in `campaign_tranches.sh`) how
+    many of its cases are done and how many rows came from other sweeps into the same table."""
+    if not planned:
+        return ""
+    keys = {p["key"] for p in planned}
+    mine = sum(r["key"] in keys for r in rows)
+    if mine == len(rows):
+        return f" of the {len(planned)} planned"
+    return (f" ({mine} of the {len(planned)} cases of the last sweep's grid, {len(rows) - mine} "
+            "from other sweeps into this table)")
 
 
 def entries_section(rows: list[dict]) -> list[str]:

@@ -134,6 +134,23 @@ def test_a_sweep_writes_a_datasheet_whose_command_regenerates_its_grid(local_ray
     assert a.out == out
 
 
+def test_a_sweep_of_a_part_first_says_so_and_its_sheet_spans_the_whole_table(local_ray, tmp_path):
+    """campaign_tranches.sh's PRIORITY runs some slopes first into the table, then the rest:
+    the datasheet must not call the first sweep's grid the table's plan."""
+    from sinkenv.campaign_table import datasheet_path
+
+    out = tmp_path / "s.csv"
+    first = grid("bekker", [15.0], ["slow"], ["toyoura"], ["earth"], [4.0], [0, 1], [0.0], 1.5)
+    sweep(first, out, progress=False)
+    part = grid("bekker", [35.0], ["slow"], ["toyoura"], ["earth"], [4.0], [0], [0.0], 1.5)
+    sweep(part, out, progress=False)
+    sheet = datasheet_path(out).read_text()
+    assert "3 rows (1 of the 1 cases of the last sweep's grid, 2 from other sweeps" in sheet
+    assert "of the 1 planned" not in sheet
+    # the command spans every row of the table, not the last sweep's grid only
+    assert "--slopes 15,35" in sheet and "--seeds 0,1" in sheet
+
+
 def test_a_row_of_code_that_changed_during_the_sweep_is_refused_not_mixed_in(tmp_path):
     from sinkenv.sweep import CodeChangedError, check_row_version
 
