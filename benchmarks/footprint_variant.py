@@ -27,7 +27,7 @@ grains' friction, which makes beds of their own):
   --sliding-friction MU --rolling-friction MU_R`` measures the pair's heaps)? The beds are
   filled, settled and tilted with this material (their cache key holds it, so they are
   built once and kept apart from the defaults'); the gripper's and the walls' contacts take
-  the grains' friction as always ("A higher sliding friction at the same repose").
+  the grains' friction as always ("The grains' sliding friction at one angle of repose").
 
 Nothing in the DEM code (and its code version) changes: the variants are applied from here.
 """
@@ -125,6 +125,10 @@ def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
             "provenance": provenance()}
 
 
+def _or_model(value: float | None) -> str:
+    return "model" if value is None else f"{value:g}"
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     for flag in RANGES:
@@ -150,8 +154,8 @@ def main(argv=None) -> None:
             a.hinge_factor, a.slider_factor, a.sliding_friction, a.rolling_friction)
     print(f"{a.slope:g} deg, {a.entry}, x{a.time_compression:g}, bed {a.seed}, x "
           f"{a.offset_mm:+g} mm; dashpots / {a.dashpot_divisor:g}, hinges x{a.hinge_factor:g}, "
-          f"slides x{a.slider_factor:g}, grain friction {a.sliding_friction or 'model'} / "
-          f"{a.rolling_friction or 'model'}: {r['sinkage_mm']:.2f} mm; proximal hinges "
+          f"slides x{a.slider_factor:g}, grain friction {_or_model(a.sliding_friction)} / "
+          f"{_or_model(a.rolling_friction)}: {r['sinkage_mm']:.2f} mm; proximal hinges "
           f"{', '.join(f'{d:.1f}' for d in r['hinge_deg'][::4])} deg; wall {r['wall_s']:.0f} s")
     if a.json:
         write_json_atomic(a.json, r)
