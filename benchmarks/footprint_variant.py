@@ -142,12 +142,8 @@ def main(argv=None) -> None:
     ap.add_argument("--offset-mm", type=float, default=0.0)
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
-    for flag, (lo, hi) in RANGES.items():
-        v = getattr(a, flag[2:].replace("-", "_"))
-        if not lo <= v <= hi:
-            ap.error(f"{flag} must be in [{lo:g}, {hi:g}], got {v:g}")
-    for flag, (lo, hi) in FRICTIONS.items():
-        v = getattr(a, flag[2:].replace("-", "_"))
+    for flag, (lo, hi) in {**RANGES, **FRICTIONS}.items():
+        v = getattr(a, flag[2:].replace("-", "_"))  # a friction left out is None: the model's
         if v is not None and not lo <= v <= hi:
             ap.error(f"{flag} must be in [{lo:g}, {hi:g}], got {v:g}")
     r = run(a.slope, a.entry, a.time_compression, a.seed, a.offset_mm, a.dashpot_divisor,

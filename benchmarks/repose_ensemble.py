@@ -72,9 +72,10 @@ def main(argv: list[str] | None = None) -> int:
     from sinkenv.validation import check_range
 
     table = json.loads(args.json.read_text()) if args.json.is_file() else {"runs": {}}
-    mur = (args.rolling_friction if args.rolling_friction is not None
-           else soil_material(args.soil, 0.004).rolling_friction)
-    mat = soil_material(args.soil, 0.004).replace(rolling_friction=mur)
+    mat = soil_material(args.soil, 0.004)
+    if args.rolling_friction is not None:
+        mat = mat.replace(rolling_friction=args.rolling_friction)
+    mur = mat.rolling_friction
     key = f"{args.soil}|mu_r={mur:.6g}|{target_name()}"
     if args.sliding_friction is not None:
         mat = mat.replace(friction=check_range("sliding_friction", args.sliding_friction, 0.0, 2.0))
