@@ -149,8 +149,9 @@ def main(argv=None) -> None:
     ap.add_argument("--single", type=Path, default=Path("benchmarks/results/time_compression"))
     a = ap.parse_args(argv)
     data = read_footprints(a.dir)
-    if a.campaign is not None:
-        data.update(read_campaign(a.campaign, a.campaign_compression))
+    if a.campaign is not None:  # footprint by footprint: a one-footprint run to 66 N wins
+        for key, samples in read_campaign(a.campaign, a.campaign_compression).items():
+            data[key] = samples | data.get(key, {})
     res = summarise(data)
     print(f"{'slope':>5} {'entry':>5} {'x':>5} {'n':>3} {'sinkage mm (95% CI)':>20} "
           f"{'sd bed':>7} {'sd fp':>6}")
