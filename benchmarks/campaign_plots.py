@@ -6,7 +6,8 @@
 Reads a ``sinkenv sweep`` table of one soil and gravity (a row per bed and footprint), takes
 each case's ensemble over its beds (:func:`sinkenv.distilled.campaign_cases`: the mean curve,
 the 95 % CI over beds), prints the sinkage at the planet's bench peak (66 N x g / 9.81)
-against the bench (Toyoura on Earth only: the bench's soil and planet), the fast entry
+against the bench (Toyoura on Earth only: the bench's soil and planet), the bed means' scatter
+pooled over the cases (:func:`sinkenv.campaign_table.pooled_bed_scatter`), the fast entry
 against the slow one paired by footprint (:func:`sinkenv.campaign_table.entry_difference`), and
 draws ``<table>_slopes.png`` (the ensemble means with their CI, the closed-form Bekker model
 and the bench's points) and ``<table>_curves.png`` (each slope's mean curve and band).
@@ -21,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sinkenv.campaign_table import entry_difference, read_results, sinkage_at
+from sinkenv.campaign_table import (bed_means, entry_difference, pooled_bed_scatter,
+                                    pooled_ci_percent, read_results, sinkage_at)
 from sinkenv.distilled import peak_load
 from sinkenv.distilled import campaign_cases
 from sinkenv.plots import plot_load_sinkage, plot_sinkage_vs_slope
@@ -72,6 +74,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{c['slope_deg']:5g} {c['entry']:>5} {c['n_beds']:4d} {z:>22} "
               f"{'-' if r is None else f'{1e3 * r:.2f}':>7} {d:>7} "
               f"{scatter(rows, c['slope_deg'], c['entry'], peak):>23}")
+    pooled = pooled_bed_scatter(bed_means(rows, peak))
+    if pooled is not None:
+        print(f"\nthe bed means' scatter pooled over the table's {pooled['n_cases']} cases of 2 or "
+              f"more beds: {100 * pooled['sd']:.2f} % of the case's mean ({pooled['df']} degrees "
+              f"of freedom; Bartlett's test of equal scatter p = {pooled['bartlett_p']:.2f}); with "
+              f"it a case of 3 beds has a 95 % CI of +-{pooled_ci_percent(3, pooled):.1f} % of its "
+              "mean (the CIs above: each case's own beds, t = 4.30 for 3)")
     standing = [c for c in cases if not c["failed"]]
     slopes = sorted({c["slope_deg"] for c in standing})
     print("\nfast entry against slow, paired by footprint (mean over beds of the bed's mean ratio, "

@@ -325,3 +325,49 @@ def entry_difference(rows: list[dict], slope_deg: float, load: float) -> dict | 
             fp = (str(r["seed"]), None if x in (None, "") else str(x))
             by[r["entry"]][fp] = sinkage_at(r, load)
     return paired_difference(by["slow"], by["fast"])
+
+
+def bed_means(rows: list[dict], load: float) -> dict[tuple[float, str], list[float]]:
+    """Each case's bed means at ``load`` N, keyed ``(slope_deg, entry)``: per bed seed the mean
+    of its finished footprints' sinkages read there (mm). A table of one soil and gravity."""
+    beds: dict[tuple[float, str], dict[str, list[float]]] = {}
+    for r in rows:
+        if r["status"] == "ok":
+            case = beds.setdefault((float(r["slope_deg"]), r["entry"]), {})
+            case.setdefault(str(r["seed"]), []).append(sinkage_at(r, load))
+    return {k: [sum(v) / len(v) for _, v in sorted(b.items())] for k, b in sorted(beds.items())}
+
+
+def pooled_bed_scatter(cases: dict, level: float = 0.95) -> dict | None:
+    """The scatter of bed means relative to their case's mean, pooled over the cases of a
+    table (``cases``: bed means per case, :func:`bed_means`; cases of one bed are left out).
+
+    A case's CI over its own 3 beds has 2 degrees of freedom (t = 4.30); if the bed means of
+    every case scatter by the same fraction of their mean, the cases' squared relative
+    deviations pool into one estimate of that fraction with sum(B - 1) degrees of freedom:
+    ``sd = sqrt(sum_cases sum_beds (m_b / m - 1)^2 / sum_cases (B - 1))``. Its CI for a case of
+    B beds is ``t_{df} sd / sqrt(B)`` of the case's mean (:func:`pooled_ci_percent`). The
+    assumption is tested, not taken: ``bartlett_p`` is Bartlett's test of equal variances of the
+    cases' relative bed means (a small p says the scatter differs between cases and the pooled
+    CI should not be used). A bed of fewer footprints scatters more, so beds left short by a
+    blow-up make the pooled figure larger, not smaller. Returns ``sd`` (a fraction), ``df``,
+    ``n_cases``, ``bartlett_p``, ``level``; None with fewer than two cases of two beds."""
+    import numpy as np
+    from scipy import stats as st
+
+    rel = [np.asarray(v, float) / float(np.mean(v)) for v in cases.values() if len(v) >= 2]
+    if len(rel) < 2:
+        return None
+    df = sum(len(r) - 1 for r in rel)
+    sd = float(np.sqrt(sum(float(((r - 1.0) ** 2).sum()) for r in rel) / df))
+    p = float(st.bartlett(*rel).pvalue) if all(np.ptp(r) > 0 for r in rel) else float("nan")
+    return {"sd": sd, "df": int(df), "n_cases": len(rel), "bartlett_p": p, "level": level}
+
+
+def pooled_ci_percent(n_beds: int, scatter: dict) -> float:
+    """Half-width of the CI of a case of ``n_beds`` beds with the pooled scatter
+    (:func:`pooled_bed_scatter`), in per cent of its mean: ``100 t_{df} sd / sqrt(n_beds)``."""
+    from scipy import stats as st
+
+    t = float(st.t.ppf(0.5 * (1.0 + scatter["level"]), scatter["df"]))
+    return 100.0 * t * scatter["sd"] / n_beds ** 0.5

@@ -123,3 +123,43 @@ def test_the_datasheet_compares_the_entries_where_a_bed_has_both():
     assert "| toyoura | earth | 0 | 3 | 11.00 | 12.00 | +9.1 +- 2.1 |" in text
     assert "| toyoura | earth | 5 |" not in text  # no bed has both entries there
     assert "## Fast entry against slow" not in datasheet(rows[-1:], Path("t.csv"))
+
+
+# ------------------------------------------------------------------ the bed means' pooled scatter
+def _footprint(slope, entry, seed, sink, status="ok"):
+    return {"slope_deg": str(slope), "entry": entry, "seed": str(seed), "status": status,
+            "curve": json.dumps({"load_N": [0.0, 132.0], "sinkage_mm": [0.0, 2.0 * sink]})}
+
+
+def test_bed_means_are_each_beds_finished_footprints_at_the_load():
+    from sinkenv.campaign_table import bed_means
+
+    rows = [_footprint(0, "slow", 0, 10.0), _footprint(0, "slow", 0, 12.0),
+            _footprint(0, "slow", 1, 9.0), _footprint(0, "slow", 1, 99.0, status="error"),
+            _footprint(25, "fast", 0, 20.0)]
+    assert bed_means(rows, 66.0) == {(0.0, "slow"): [11.0, 9.0], (25.0, "fast"): [20.0]}
+
+
+def test_the_pooled_scatter_is_the_cases_relative_deviations_over_their_degrees_of_freedom():
+    from scipy import stats as st
+
+    from sinkenv.campaign_table import pooled_bed_scatter, pooled_ci_percent
+
+    cases = {(0.0, "slow"): [9.0, 10.0, 11.0], (25.0, "slow"): [19.0, 21.0, 20.0],
+             (35.0, "fast"): [30.0]}  # one bed: no scatter of its own, left out
+    s = pooled_bed_scatter(cases)
+    ss = 2 * 0.1 ** 2 + 2 * 0.05 ** 2  # (m_b / m - 1)^2 summed over both cases' beds
+    assert s["df"] == 4 and s["n_cases"] == 2
+    assert s["sd"] == pytest.approx((ss / 4) ** 0.5)
+    assert pooled_ci_percent(3, s) == pytest.approx(100 * st.t.ppf(0.975, 4) * s["sd"] / 3 ** 0.5)
+    assert s["bartlett_p"] > 0.05  # 10 % and 5 %: not told apart on 3 beds each
+    assert pooled_bed_scatter({(0.0, "slow"): [9.0, 11.0]}) is None  # nothing to pool
+
+
+def test_bartlett_says_when_the_cases_scatter_too_differently_to_pool():
+    from sinkenv.campaign_table import pooled_bed_scatter
+
+    tight = [[100.0, 100.1, 99.9, 100.05, 99.95, 100.0]] * 3
+    loose = [[70.0, 130.0, 100.0, 85.0, 115.0, 100.0]]
+    s = pooled_bed_scatter({(float(k), "slow"): v for k, v in enumerate(tight + loose)})
+    assert s["bartlett_p"] < 0.01
