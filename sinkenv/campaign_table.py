@@ -187,6 +187,7 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
         mean = f"{sum(ok) / len(ok):.2f}" if ok else "-"
         lines.append(f"| {k[0]} | {k[1]} | {k[2]} | {k[3]} | {k[4]:g} | {peak} | {counts} | {mean} |")
     lines += entries_section(rows)
+    lines += scatter_section(rows)
     lines += ["", "## Slope failures", ""]
     def runout(r: dict) -> str:
         x = r.get("runout_diameters") or runout_from_message(r.get("message") or "")
@@ -240,6 +241,31 @@ def entries_section(rows: list[dict]) -> list[str]:
             "(`sinkenv.campaign_table.paired_difference`).", "",
             "| soil | gravity | slope, deg | beds | slow, mm | fast, mm | fast - slow, % of slow |",
             "|---|---|---|---|---|---|---|"] + out
+
+
+def scatter_section(rows: list[dict]) -> list[str]:
+    """The datasheet's "scatter" lines: for each soil and gravity, the bed means' scatter at the
+    planet's bench peak pooled over its cases (:func:`pooled_bed_scatter`) and the CI it gives a
+    case of 3 beds; nothing where fewer than two cases have two beds."""
+    from sinkenv.constants import BENCH_PEAK_LOAD
+
+    out = []
+    for soil, gravity in sorted({(r["soil"], r["gravity"]) for r in rows if r.get("curve")}):
+        mine = [r for r in rows if r["soil"] == soil and r["gravity"] == gravity]
+        peak = BENCH_PEAK_LOAD * gravity_value(gravity) / gravity_value("earth")
+        s = pooled_bed_scatter(bed_means(mine, peak))
+        if s is not None:
+            out.append(f"| {soil} | {gravity} | {s['n_cases']} | {100 * s['sd']:.2f} | {s['df']} | "
+                       f"{s['bartlett_p']:.2f} | +-{pooled_ci_percent(3, s):.1f} |")
+    if not out:
+        return []
+    return ["", "## Scatter of the bed means", "",
+            "At the planet's bench peak: each case's bed means relative to its mean, pooled over "
+            "the cases (`sinkenv.campaign_table.pooled_bed_scatter`; Bartlett's test of equal "
+            "scatter: a small p says not to pool), and the 95 % CI that gives a case of 3 beds, "
+            "against t = 4.30 on its own 3.", "",
+            "| soil | gravity | cases | sd, % of the mean | degrees of freedom | Bartlett p | "
+            "CI of 3 beds, % |", "|---|---|---|---|---|---|---|"] + out
 
 
 def datasheet_path(path: Path) -> Path:

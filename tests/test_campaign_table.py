@@ -163,3 +163,25 @@ def test_bartlett_says_when_the_cases_scatter_too_differently_to_pool():
     loose = [[70.0, 130.0, 100.0, 85.0, 115.0, 100.0]]
     s = pooled_bed_scatter({(float(k), "slow"): v for k, v in enumerate(tight + loose)})
     assert s["bartlett_p"] < 0.01
+
+
+def test_the_datasheet_gives_the_pooled_scatter_where_two_cases_have_beds_to_compare():
+    from pathlib import Path
+
+    from sinkenv.campaign_table import (COLUMNS, bed_means, datasheet, pooled_bed_scatter,
+                                        pooled_ci_percent)
+
+    def full(r):
+        row = dict.fromkeys(COLUMNS, "")
+        row.update(r, backend="dem", soil="toyoura", gravity="earth", wall_s="1.0",
+                   finished_at="2026-12-21T05:00:00", code_version="v", sinkage_mm="1.0",
+                   key=f"{r['slope_deg']}|{r['entry']}|{r['seed']}")
+        return row
+
+    rows = [full(_footprint(0, "slow", b, z)) for b, z in enumerate([12.0, 13.0, 14.0])]
+    rows += [full(_footprint(25, "slow", b, z)) for b, z in enumerate([26.0, 28.0, 27.0])]
+    s = pooled_bed_scatter(bed_means(rows, 66.0))
+    text = datasheet(rows, Path("t.csv"))
+    assert (f"| toyoura | earth | 2 | {100 * s['sd']:.2f} | 4 | {s['bartlett_p']:.2f} | "
+            f"+-{pooled_ci_percent(3, s):.1f} |") in text
+    assert "## Scatter of the bed means" not in datasheet(rows[:3], Path("t.csv"))
