@@ -28,7 +28,7 @@ from sinkenv.distilled import peak_load
 from sinkenv.distilled import campaign_cases
 from sinkenv.plots import plot_load_sinkage, plot_sinkage_vs_slope
 from sinkenv.reference import bench_sinkage
-from sinkenv.stats import nested_summary
+from sinkenv.stats import nested_summary, t_factor
 from sinkenv.terramechanics.bekker import BekkerModel
 
 
@@ -80,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
               f"more beds: {100 * pooled['sd']:.2f} % of the case's mean ({pooled['df']} degrees "
               f"of freedom; Bartlett's test of equal scatter p = {pooled['bartlett_p']:.2f}); with "
               f"it a case of 3 beds has a 95 % CI of +-{pooled_ci_percent(3, pooled):.1f} % of its "
-              "mean (the CIs above: each case's own beds, t = 4.30 for 3)")
+              f"mean (the CIs above: each case's own beds, t = {t_factor(3):.2f} for 3)")
     standing = [c for c in cases if not c["failed"]]
     slopes = sorted({c["slope_deg"] for c in standing})
     print("\nfast entry against slow, paired by footprint (mean over beds of the bed's mean ratio, "

@@ -248,6 +248,7 @@ def scatter_section(rows: list[dict]) -> list[str]:
     planet's bench peak pooled over its cases (:func:`pooled_bed_scatter`) and the CI it gives a
     case of 3 beds; nothing where fewer than two cases have two beds."""
     from sinkenv.constants import BENCH_PEAK_LOAD
+    from sinkenv.stats import t_factor
 
     out = []
     for soil, gravity in sorted({(r["soil"], r["gravity"]) for r in rows if r.get("curve")}):
@@ -263,7 +264,7 @@ def scatter_section(rows: list[dict]) -> list[str]:
             "At the planet's bench peak: each case's bed means relative to its mean, pooled over "
             "the cases (`sinkenv.campaign_table.pooled_bed_scatter`; Bartlett's test of equal "
             "scatter: a small p says not to pool), and the 95 % CI that gives a case of 3 beds, "
-            "against t = 4.30 on its own 3.", "",
+            f"against t = {t_factor(3):.2f} on its own 3.", "",
             "| soil | gravity | cases | sd, % of the mean | degrees of freedom | Bartlett p | "
             "CI of 3 beds, % |", "|---|---|---|---|---|---|---|"] + out
 
