@@ -74,10 +74,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{c['slope_deg']:5g} {c['entry']:>5} {c['n_beds']:4d} {z:>22} "
               f"{'-' if r is None else f'{1e3 * r:.2f}':>7} {d:>7} "
               f"{scatter(rows, c['slope_deg'], c['entry'], peak):>23}")
-    pooled = pooled_bed_scatter(bed_means(rows, peak))
+    pooled = pooled_bed_scatter(bed_means(rows, peak, whole_beds=True))
     if pooled is not None:
-        print(f"\nthe bed means' scatter pooled over the table's {pooled['n_cases']} cases of 2 or "
-              f"more beds: {100 * pooled['sd']:.2f} % of the case's mean ({pooled['df']} degrees "
+        print(f"\nthe bed means' scatter (whole beds) pooled over the table's {pooled['n_cases']} "
+              f"cases of 2 or more: {100 * pooled['sd']:.2f} % of the case's mean ({pooled['df']} degrees "
               f"of freedom; Bartlett's test of equal scatter p = {pooled['bartlett_p']:.2f}); with "
               f"it a case of 3 beds has a 95 % CI of +-{pooled_ci_percent(3, pooled):.1f} % of its "
               f"mean (the CIs above: each case's own beds, t = {t_factor(3):.2f} for 3)")

@@ -254,15 +254,15 @@ def scatter_section(rows: list[dict]) -> list[str]:
     for soil, gravity in sorted({(r["soil"], r["gravity"]) for r in rows if r.get("curve")}):
         mine = [r for r in rows if r["soil"] == soil and r["gravity"] == gravity]
         peak = BENCH_PEAK_LOAD * gravity_value(gravity) / gravity_value("earth")
-        s = pooled_bed_scatter(bed_means(mine, peak))
+        s = pooled_bed_scatter(bed_means(mine, peak, whole_beds=True))
         if s is not None:
             out.append(f"| {soil} | {gravity} | {s['n_cases']} | {100 * s['sd']:.2f} | {s['df']} | "
                        f"{s['bartlett_p']:.2f} | +-{pooled_ci_percent(3, s):.1f} |")
     if not out:
         return []
     return ["", "## Scatter of the bed means", "",
-            "At the planet's bench peak: each case's bed means relative to its mean, pooled over "
-            "the cases (`sinkenv.campaign_table.pooled_bed_scatter`; Bartlett's test of equal "
+            "At the planet's bench peak: each case's bed means (beds with all their footprints) "
+            "relative to its mean, pooled over the cases (`sinkenv.campaign_table.pooled_bed_scatter`; Bartlett's test of equal "
             "scatter: a small p says not to pool), and the 95 % CI that gives a case of 3 beds, "
             f"against t = {t_factor(3):.2f} on its own 3.", "",
             "| soil | gravity | cases | sd, % of the mean | degrees of freedom | Bartlett p | "
@@ -354,15 +354,21 @@ def entry_difference(rows: list[dict], slope_deg: float, load: float) -> dict | 
     return paired_difference(by["slow"], by["fast"])
 
 
-def bed_means(rows: list[dict], load: float) -> dict[tuple[float, str], list[float]]:
+def bed_means(rows: list[dict], load: float, whole_beds: bool = False
+              ) -> dict[tuple[float, str], list[float]]:
     """Each case's bed means at ``load`` N, keyed ``(slope_deg, entry)``: per bed seed the mean
-    of its finished footprints' sinkages read there (mm). A table of one soil and gravity."""
+    of its finished footprints' sinkages read there (mm). A table of one soil and gravity.
+    ``whole_beds``: only beds with as many finished footprints as the table's fullest bed (a
+    mean of fewer footprints scatters more: a bed still being run, or one a footprint of which
+    stopped, would not measure the same thing)."""
     beds: dict[tuple[float, str], dict[str, list[float]]] = {}
     for r in rows:
         if r["status"] == "ok":
             case = beds.setdefault((float(r["slope_deg"]), r["entry"]), {})
             case.setdefault(str(r["seed"]), []).append(sinkage_at(r, load))
-    return {k: [sum(v) / len(v) for _, v in sorted(b.items())] for k, b in sorted(beds.items())}
+    full = max((len(v) for b in beds.values() for v in b.values()), default=0)
+    return {k: [sum(v) / len(v) for _, v in sorted(b.items()) if not whole_beds or len(v) == full]
+            for k, b in sorted(beds.items())}
 
 
 def pooled_bed_scatter(cases: dict, level: float = 0.95) -> dict | None:
@@ -376,8 +382,8 @@ def pooled_bed_scatter(cases: dict, level: float = 0.95) -> dict | None:
     B beds is ``t_{df} sd / sqrt(B)`` of the case's mean (:func:`pooled_ci_percent`). The
     assumption is tested, not taken: ``bartlett_p`` is Bartlett's test of equal variances of the
     cases' relative bed means (a small p says the scatter differs between cases and the pooled
-    CI should not be used). A bed of fewer footprints scatters more, so beds left short by a
-    blow-up make the pooled figure larger, not smaller. Returns ``sd`` (a fraction), ``df``,
+    CI should not be used). Give it whole beds (``bed_means(..., whole_beds=True)``): a bed mean
+    of fewer footprints scatters more. Returns ``sd`` (a fraction), ``df``,
     ``n_cases``, ``bartlett_p``, ``level``; None with fewer than two cases of two beds."""
     import numpy as np
     from scipy import stats as st

@@ -28,6 +28,6 @@ def test_the_table_prints_each_case_and_the_pooled_scatter_and_draws_both_figure
     assert "13.00 +- " in out and "27.00 +- " in out
     # (m_b / m - 1)^2: 2 (1/13)^2 + 2 (1/27)^2 over 4 degrees of freedom
     sd = 100 * ((2 / 13 ** 2 + 2 / 27 ** 2) / 4) ** 0.5
-    assert f"pooled over the table's 2 cases of 2 or more beds: {sd:.2f} %" in out
+    assert f"pooled over the table's 2 cases of 2 or more: {sd:.2f} %" in out
     assert (tmp_path / "campaign_toyoura_earth_slopes.png").is_file()
     assert (tmp_path / "campaign_toyoura_earth_curves.png").is_file()

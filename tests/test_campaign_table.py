@@ -185,3 +185,11 @@ def test_the_datasheet_gives_the_pooled_scatter_where_two_cases_have_beds_to_com
     assert (f"| toyoura | earth | 2 | {100 * s['sd']:.2f} | 4 | {s['bartlett_p']:.2f} | "
             f"+-{pooled_ci_percent(3, s):.1f} |") in text
     assert "## Scatter of the bed means" not in datasheet(rows[:3], Path("t.csv"))
+
+
+def test_whole_beds_leave_out_a_bed_with_fewer_finished_footprints():
+    from sinkenv.campaign_table import bed_means
+
+    rows = [_footprint(0, "slow", 0, 10.0), _footprint(0, "slow", 0, 12.0),
+            _footprint(0, "slow", 1, 9.0), _footprint(0, "slow", 1, 99.0, status="error")]
+    assert bed_means(rows, 66.0, whole_beds=True) == {(0.0, "slow"): [11.0]}
