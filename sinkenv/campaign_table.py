@@ -214,17 +214,22 @@ def _plan_phrase(rows: list[dict], planned: list[dict] | None) -> str:
             "from other sweeps into this table)")
 
 
+def _by_planet(rows: list[dict]):
+    """(soil, gravity, its rows, the planet's bench peak in N: 66 N x g / 9.81) for each soil and
+    gravity the rows with a curve hold, in order: the datasheet's sections are per planet."""
+    from sinkenv.constants import BENCH_PEAK_LOAD
+
+    for soil, gravity in sorted({(r["soil"], r["gravity"]) for r in rows if r.get("curve")}):
+        mine = [r for r in rows if r["soil"] == soil and r["gravity"] == gravity]
+        yield soil, gravity, mine, BENCH_PEAK_LOAD * gravity_value(gravity) / gravity_value("earth")
+
+
 def entries_section(rows: list[dict]) -> list[str]:
     """The datasheet's "fast against slow" lines: at each slope of each soil and gravity, the
     paired difference at the planet's bench peak (:func:`entry_difference`); nothing where no
     bed has both entries."""
-    from sinkenv.constants import BENCH_PEAK_LOAD
-
     out = []
-    groups = sorted({(r["soil"], r["gravity"]) for r in rows if r.get("curve")})
-    for soil, gravity in groups:
-        mine = [r for r in rows if r["soil"] == soil and r["gravity"] == gravity]
-        peak = BENCH_PEAK_LOAD * gravity_value(gravity) / gravity_value("earth")
+    for soil, gravity, mine, peak in _by_planet(rows):
         for slope in sorted({float(r["slope_deg"]) for r in mine}):
             d = entry_difference(mine, slope, peak)
             if d is None:
@@ -247,13 +252,10 @@ def scatter_section(rows: list[dict]) -> list[str]:
     """The datasheet's "scatter" lines: for each soil and gravity, the bed means' scatter at the
     planet's bench peak pooled over its cases (:func:`pooled_bed_scatter`) and the CI it gives a
     case of 3 beds; nothing where fewer than two cases have two beds."""
-    from sinkenv.constants import BENCH_PEAK_LOAD
     from sinkenv.stats import t_factor
 
     out = []
-    for soil, gravity in sorted({(r["soil"], r["gravity"]) for r in rows if r.get("curve")}):
-        mine = [r for r in rows if r["soil"] == soil and r["gravity"] == gravity]
-        peak = BENCH_PEAK_LOAD * gravity_value(gravity) / gravity_value("earth")
+    for soil, gravity, mine, peak in _by_planet(rows):
         s = pooled_bed_scatter(bed_means(mine, peak, whole_beds=True))
         if s is not None:
             out.append(f"| {soil} | {gravity} | {s['n_cases']} | {100 * s['sd']:.2f} | {s['df']} | "
@@ -262,8 +264,9 @@ def scatter_section(rows: list[dict]) -> list[str]:
         return []
     return ["", "## Scatter of the bed means", "",
             "At the planet's bench peak: each case's bed means (beds with all their footprints) "
-            "relative to its mean, pooled over the cases (`sinkenv.campaign_table.pooled_bed_scatter`; Bartlett's test of equal "
-            "scatter: a small p says not to pool), and the 95 % CI that gives a case of 3 beds, "
+            "relative to its mean, pooled over the cases "
+            "(`sinkenv.campaign_table.pooled_bed_scatter`; Bartlett's test of equal scatter: a "
+            "small p says not to pool), and the 95 % CI that gives a case of 3 beds, "
             f"against t = {t_factor(3):.2f} on its own 3.", "",
             "| soil | gravity | cases | sd, % of the mean | degrees of freedom | Bartlett p | "
             "CI of 3 beds, % |", "|---|---|---|---|---|---|---|"] + out
