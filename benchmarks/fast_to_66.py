@@ -13,35 +13,24 @@ campaign's rows rise to 99 N and pass 66 N at 60 % of their STEP, 1.44 times the
 their 66-N reading is not the bench protocol's (docs/validation.md, "The campaign's fast rows
 are read on a rise to 99 N"). The slow partner of a footprint is its 66-N run of the compression
 study (``time_compression/fp/<slope>_slow_tc5_*``) where one exists, else the campaign's slow
-row read at 66 N (between its 65 and 70 N levels). Statistic:
+row read at 66 N (between its 65 and 70 N levels). The JSONs and the table are read by
+``compression_summary.py``'s readers; the statistic is
 :func:`sinkenv.campaign_table.paired_difference` (per bed, then over beds with a t-CI).
 """
 from __future__ import annotations
 
 import argparse
-import json
-import re
+import sys
 from pathlib import Path
 
-from sinkenv.campaign_table import paired_difference, read_results, sinkage_at
+from sinkenv.campaign_table import paired_difference
 
-RESULTS = Path(__file__).resolve().parent / "results"
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+from compression_summary import read_campaign, read_footprints  # noqa: E402  (its readers)
 
-
-def footprint_runs(folder: Path, slope: float, entry: str) -> dict:
-    """``{(bed seed, offset mm): sinkage at the run's peak, mm}`` of the one-footprint bench
-    JSONs ``<slope>_<entry>_tc5_s<seed>_x<mm>.json`` in ``folder``."""
-    out = {}
-    for path in sorted(folder.glob(f"{slope:g}_{entry}_tc5_s*_x*.json")):
-        m = re.search(r"_s(\d+)_x(-?\d+)\.json$", path.name)
-        out[(m[1], str(float(m[2])))] = json.loads(path.read_text())["cases"][0]["sinkage_mm"]
-    return out
-
-
-def campaign_rows(rows: list[dict], slope: float, entry: str, load: float = 66.0) -> dict:
-    """The campaign's finished rows of one slope and entry, read at ``load`` N, same layout."""
-    return {(r["seed"], str(float(r["footprint_mm"]))): sinkage_at(r, load) for r in rows
-            if r["status"] == "ok" and float(r["slope_deg"]) == slope and r["entry"] == entry}
+RESULTS = HERE / "results"
+K = 5.0  # the default time compression, the runs' and the campaign's
 
 
 def line(label: str, d: dict | None) -> str:
@@ -58,16 +47,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--slow-runs", type=Path, default=RESULTS / "time_compression" / "fp")
     ap.add_argument("--campaign", type=Path, default=RESULTS / "campaign_toyoura_earth.csv")
     a = ap.parse_args(argv)
-    rows = read_results(a.campaign)
-    slopes = sorted({float(p.name.split("_")[0]) for p in a.runs.glob("*_fast_tc5_s*_x*.json")})
-    for slope in slopes:
-        fast = footprint_runs(a.runs, slope, "fast")
-        slow = {**campaign_rows(rows, slope, "slow"), **footprint_runs(a.slow_runs, slope, "slow")}
+    runs, slow_runs = read_footprints(a.runs), read_footprints(a.slow_runs)
+    campaign = read_campaign(a.campaign, K)
+    for slope in sorted({s for s, entry, k in runs if entry == "fast" and k == K}):
+        fast = runs[(slope, "fast", K)]
+        slow = {**campaign.get((slope, "slow", K), {}), **slow_runs.get((slope, "slow", K), {})}
         print(f"{slope:g} deg, the fast entry to 66 N: "
-              + ", ".join(f"bed {k[0]} x {float(k[1]):+.0f} mm {v:.2f}" for k, v in fast.items()))
+              + ", ".join(f"bed {seed} x {x:+.0f} mm {z:.2f}" for (seed, x), z in fast.items()))
         print(line("against the slow entry", paired_difference(slow, fast)))
         print(line("against the campaign's fast rows read on the rise to 99 N",
-                   paired_difference(campaign_rows(rows, slope, "fast"), fast)))
+                   paired_difference(campaign.get((slope, "fast", K), {}), fast)))
     return 0
 
 
