@@ -22,8 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sinkenv.campaign_table import (bed_means, entry_difference, pooled_bed_scatter,
-                                    pooled_ci_percent, read_results, sinkage_at)
+from sinkenv.campaign_table import (bed_footprints, bed_means, entry_difference,
+                                    pooled_bed_scatter, pooled_ci_percent, pooled_components,
+                                    read_results, sinkage_at)
 from sinkenv.distilled import peak_load
 from sinkenv.distilled import campaign_cases
 from sinkenv.plots import plot_load_sinkage, plot_sinkage_vs_slope
@@ -81,6 +82,15 @@ def main(argv: list[str] | None = None) -> int:
               f"of freedom; Bartlett's test of equal scatter p = {pooled['bartlett_p']:.2f}); with "
               f"it a case of 3 beds has a 95 % CI of +-{pooled_ci_percent(3, pooled):.1f} % of its "
               f"mean (the CIs above: each case's own beds, t = {t_factor(3):.2f} for 3)")
+        comp = pooled_components(bed_footprints(rows, peak))
+        if comp is not None:
+            bed3 = (comp["sd_bed"] ** 2 + comp["sd_footprint"] ** 2 / 3) ** 0.5
+            print(f"the variance components pooled over its {comp['n_cases']} complete cases: "
+                  f"between beds {100 * comp['sd_bed']:.1f} %, between footprints "
+                  f"{100 * comp['sd_footprint']:.1f} %; they predict a bed mean of 3 footprints "
+                  f"to scatter by {100 * bed3:.1f} %, a 3-bed CI of "
+                  f"+-{pooled_ci_percent(3, dict(pooled, sd=bed3)):.1f} % at the same degrees "
+                  "of freedom")
     standing = [c for c in cases if not c["failed"]]
     slopes = sorted({c["slope_deg"] for c in standing})
     print("\nfast entry against slow, paired by footprint (mean over beds of the bed's mean ratio, "

@@ -357,21 +357,54 @@ def entry_difference(rows: list[dict], slope_deg: float, load: float) -> dict | 
     return paired_difference(by["slow"], by["fast"])
 
 
-def bed_means(rows: list[dict], load: float, whole_beds: bool = False
-              ) -> dict[tuple[float, str], list[float]]:
-    """Each case's bed means at ``load`` N, keyed ``(slope_deg, entry)``: per bed seed the mean
-    of its finished footprints' sinkages read there (mm). A table of one soil and gravity.
-    ``whole_beds``: only beds with as many finished footprints as the table's fullest bed (a
-    mean of fewer footprints scatters more: a bed still being run, or one a footprint of which
-    stopped, would not measure the same thing)."""
+def bed_footprints(rows: list[dict], load: float) -> dict[tuple[float, str], list[list[float]]]:
+    """Each case's finished footprints at ``load`` N, keyed ``(slope_deg, entry)``, grouped by
+    bed seed (mm). A table of one soil and gravity."""
     beds: dict[tuple[float, str], dict[str, list[float]]] = {}
     for r in rows:
         if r["status"] == "ok":
             case = beds.setdefault((float(r["slope_deg"]), r["entry"]), {})
             case.setdefault(str(r["seed"]), []).append(sinkage_at(r, load))
-    full = max((len(v) for b in beds.values() for v in b.values()), default=0)
-    return {k: [sum(v) / len(v) for _, v in sorted(b.items()) if not whole_beds or len(v) == full]
-            for k, b in sorted(beds.items())}
+    return {k: [v for _, v in sorted(b.items())] for k, b in sorted(beds.items())}
+
+
+def bed_means(rows: list[dict], load: float, whole_beds: bool = False
+              ) -> dict[tuple[float, str], list[float]]:
+    """Each case's bed means at ``load`` N, keyed ``(slope_deg, entry)``: per bed seed the mean
+    of its finished footprints' sinkages read there (mm; :func:`bed_footprints`).
+    ``whole_beds``: only beds with as many finished footprints as the table's fullest bed (a
+    mean of fewer footprints scatters more: a bed still being run, or one a footprint of which
+    stopped, would not measure the same thing)."""
+    cases = bed_footprints(rows, load)
+    full = max((len(v) for b in cases.values() for v in b), default=0)
+    return {k: [sum(v) / len(v) for v in b if not whole_beds or len(v) == full]
+            for k, b in cases.items()}
+
+
+def pooled_components(cases: dict) -> dict | None:
+    """The two variance components, relative to each case's mean, pooled over the cases whose
+    beds all have the same number F >= 2 of footprints and that have >= 2 beds (``cases``:
+    :func:`bed_footprints`; :func:`sinkenv.stats.nested_summary` per case, its squares weighted
+    by their degrees of freedom, B - 1 between beds and B (F - 1) within). Returns ``sd_bed``,
+    ``sd_footprint`` (fractions), ``n_cases``; None where no case qualifies. A bed mean of F
+    footprints then scatters by ``sqrt(sd_bed^2 + sd_footprint^2 / F)``."""
+    from sinkenv.stats import nested_summary
+
+    vb = wb = vf = wf = 0.0
+    n = 0
+    for beds in cases.values():
+        sizes = {len(v) for v in beds}
+        if len(beds) < 2 or len(sizes) != 1 or min(sizes) < 2:
+            continue
+        s, b, f = nested_summary(beds), len(beds), sizes.pop()
+        vb += (s["sd_bed"] / s["mean"]) ** 2 * (b - 1)
+        wb += b - 1
+        vf += (s["sd_footprint"] / s["mean"]) ** 2 * b * (f - 1)
+        wf += b * (f - 1)
+        n += 1
+    if not n:
+        return None
+    return {"sd_bed": (vb / wb) ** 0.5, "sd_footprint": (vf / wf) ** 0.5, "n_cases": n}
 
 
 def pooled_bed_scatter(cases: dict, level: float = 0.95) -> dict | None:

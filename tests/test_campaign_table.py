@@ -193,3 +193,21 @@ def test_whole_beds_leave_out_a_bed_with_fewer_finished_footprints():
     rows = [_footprint(0, "slow", 0, 10.0), _footprint(0, "slow", 0, 12.0),
             _footprint(0, "slow", 1, 9.0), _footprint(0, "slow", 1, 99.0, status="error")]
     assert bed_means(rows, 66.0, whole_beds=True) == {(0.0, "slow"): [11.0]}
+
+
+def test_the_variance_components_pool_over_the_cases_with_equal_beds_by_their_degrees_of_freedom():
+    from sinkenv.campaign_table import pooled_components
+    from sinkenv.stats import nested_summary
+
+    a = [[9.0, 11.0], [10.0, 12.0], [10.5, 9.5]]
+    b = [[20.0, 22.0], [19.0, 21.0], [20.0, 18.0]]
+    c = {(0.0, "slow"): a, (25.0, "slow"): b,
+         (35.0, "slow"): [[30.0, 31.0], [29.0]]}  # unequal beds: left out
+    p = pooled_components(c)
+    sa, sb = nested_summary(a), nested_summary(b)
+    bed = ((2 * (sa["sd_bed"] / sa["mean"]) ** 2 + 2 * (sb["sd_bed"] / sb["mean"]) ** 2) / 4) ** 0.5
+    fp = ((3 * (sa["sd_footprint"] / sa["mean"]) ** 2
+           + 3 * (sb["sd_footprint"] / sb["mean"]) ** 2) / 6) ** 0.5
+    assert p["n_cases"] == 2
+    assert (p["sd_bed"], p["sd_footprint"]) == pytest.approx((bed, fp))
+    assert pooled_components({(0.0, "slow"): [[1.0], [2.0]]}) is None  # one footprint a bed
