@@ -284,7 +284,14 @@ def _cmd_distill(args: argparse.Namespace) -> int:
               + (f"{mean:.1f} % mean, {mx:.1f} % max, its 95 % band covers {100 * cover:.0f} %"
                  + (f" (the held-out means' own noise: {floor:.1f} %)" if floor else "")
                  if mean is not None else "- (no interior slope)"))
-    print(f"kept {out['model_class']} (nearest both targets); wrote {out['path']}")
+    kept = out["model_class"]
+    print(f"kept {kept} (nearest both targets); its misses per held-out slope (mean / max "
+          f"over the loads, and at the bench peak):")
+    for h in out["cross_validation"][kept]["held_out"]:
+        print(f"  {h['soil']} {h['gravity']:g} m/s^2 {h['entry']:>4} {h['slope_deg']:4g} deg: "
+              f"{h['mean_abs_percent']:.1f} / {h['max_abs_percent']:.1f} %, at the peak "
+              f"{h['peak_percent']:+.1f} %")
+    print(f"wrote {out['path']}")
     return 0
 
 

@@ -685,7 +685,8 @@ def distill(sweeps: Sequence[str | Path], model_class: str = "auto",
     its target). The tables must share one code version (rows of two codes are
     two different chaotic histories, and maybe two physics). The saved provenance names the
     tables, their code version, the commit, the date and every class's cross-validation (at
-    the env's loads, and at every load past half a millimetre). Returns
+    the env's loads, and at every load past half a millimetre), and the kept class's misses
+    per held-out slope (``held_out``: where in the campaign the model is weakest). Returns
     ``{"model_class", "path", "cross_validation": {class: report}}``."""
     import time
 
@@ -721,7 +722,8 @@ def distill(sweeps: Sequence[str | Path], model_class: str = "auto",
                                        for mc, r in cv.items()},
                   "cross_validation_all_loads": {
                       mc: {k: v for k, v in r.items() if k != "held_out"}
-                      for mc, r in cv_all.items()}}
+                      for mc, r in cv_all.items()},
+                  "held_out": cv[model_class]["held_out"]}
     model = fit(curves, model_class, provenance)
     path = model.save(Path(out) if out is not None else distilled_path())
     _load_cached.cache_clear()

@@ -268,6 +268,10 @@ def test_distill_fits_a_campaign_table_and_the_backend_answers_from_it(tmp_path,
     doc = json.loads(out.read_text())
     assert doc["provenance"]["code_version"] == "v1" and doc["provenance"]["rows"] == 48
     assert set(doc["provenance"]["cross_validation"]) == set(MODEL_CLASSES)
+    held = doc["provenance"]["held_out"]  # the kept class's misses, slope by slope, as printed
+    assert held and {h["slope_deg"] for h in held} <= {5.0, 10.0, 15.0, 20.0, 25.0, 30.0}
+    for h in held:
+        assert f"{h['slope_deg']:4g} deg: {h['mean_abs_percent']:.1f} / " in printed
     step = DistilledFootstep("toyoura", path=out).footstep(66.0, 12.0, 9.81, speed=0.0)
     assert not step.failed and step.uncertainty_m > 0.0
     assert 1e3 * step.sinkage_m == pytest.approx(truth_mm(1.0, 12.0), rel=0.06)
