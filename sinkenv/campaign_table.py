@@ -11,13 +11,16 @@ set of footprints, ``peak_load_N`` the load the curve rises to), ``status``, ``s
 ``message``, ``worker`` (host:pid), ``finished_at``, ``code_version``
 (:func:`sinkenv.io.code_version`, scope ``"dem"`` for the DEM and rigid backends: what can
 change a DEM result). A table holds one code version only
-(:class:`MixedVersionsError`).
+(:class:`MixedVersionsError`), or versions that its certificates show equal: rows of the
+older one rerun under the newer gave the same bits (:func:`read_certificates`,
+:func:`sinkenv.sweep.recertify`).
 """
 
 from __future__ import annotations
 
 import csv
 import io
+from collections import Counter
 import json
 import re
 from pathlib import Path
@@ -50,16 +53,50 @@ def _complete(row: dict) -> bool:
             and row["status"] in STATUSES and len(row["finished_at"]) == 19)
 
 
+def certificates_path(path: Path) -> Path:
+    """Where the version certificates of the results table ``path`` live: beside it,
+    ``<stem>.versions.json`` (:func:`sinkenv.sweep.recertify` writes them)."""
+    path = Path(path)
+    return path.with_name(path.stem + ".versions.json")
+
+
+def read_certificates(path: Path) -> list[dict]:
+    """The certificates of the table ``path`` (empty if it has none): each says that code
+    versions ``from`` and ``to`` gave bit-identical rows when rows of ``from`` were rerun
+    under ``to`` (``rows_rerun``), on the CPU it names."""
+    f = certificates_path(path)
+    return json.loads(f.read_text())["certificates"] if f.is_file() else []
+
+
+def equivalent_versions(version: str, certificates: list[dict]) -> set[str]:
+    """``version`` and every version that ``certificates`` link it to, directly or through a
+    chain (a certificate is a claim of equal results, so it links both ways)."""
+    linked, todo = {version}, [version]
+    while todo:
+        v = todo.pop()
+        for c in certificates:
+            for a, b in ((c["from"], c["to"]), (c["to"], c["from"])):
+                if a == v and b not in linked:
+                    linked.add(b)
+                    todo.append(b)
+    return linked
+
+
 def check_one_version(rows: list[dict], path: Path, version: str | None = None) -> None:
     """Refuse to extend a table of another code version (rows of a table written before the
-    column existed count as an unknown version)."""
+    column existed count as an unknown version). Rows of a version that the table's
+    certificates (:func:`read_certificates`) show equal to ``version`` are of the same
+    version for this purpose."""
     version = version or code_version()
-    theirs = sorted({r.get("code_version") or "unknown" for r in rows})
-    if theirs and theirs != [version]:
+    theirs = sorted({r.get("code_version") or "unknown" for r in rows}
+                    - equivalent_versions(version, read_certificates(path)))
+    if theirs:
         raise MixedVersionsError(
             f"{path} holds rows of code version {', '.join(theirs)}; this code is {version}: "
             "a table must not mix versions (their DEM figures are not comparable). Write to "
-            "a new --out file, or move the old one aside to rerun every case.")
+            "a new --out file, move the old one aside to rerun every case, or, if the change "
+            "should not move any result, rerun some of its rows with `sinkenv recertify` "
+            "(bit for bit, or refused).")
 
 
 def read_results(path: Path) -> list[dict]:
@@ -74,18 +111,22 @@ def read_results(path: Path) -> list[dict]:
 def read_campaign(paths) -> tuple[list[dict], str]:
     """The finished rows of several campaign tables (one per soil and gravity, say) and their
     one code version. Refuses an empty table and tables of two versions: rows of two codes
-    are two chaotic histories, and maybe two physics, so one fit never mixes them."""
-    rows, versions = [], set()
+    are two chaotic histories, and maybe two physics, so one fit never mixes them; unless
+    the tables' certificates (:func:`read_certificates`) show the versions gave bit-identical
+    rows, and then the version returned names them all, joined by ``=``."""
+    rows, versions, certificates = [], set(), []
     for p in paths:
         got = read_results(Path(p))
         if not got:
             raise ValueError(f"sweep {p} holds no finished rows")
         rows += got
         versions |= {r.get("code_version") or "unknown" for r in got}
-    if len(versions) != 1:
+        certificates += read_certificates(Path(p))
+    first = sorted(versions)[0]
+    if not versions <= equivalent_versions(first, certificates):
         raise ValueError(f"the sweeps hold rows of {len(versions)} code versions "
                          f"({', '.join(sorted(versions))}): fit one campaign at a time")
-    return rows, versions.pop()
+    return rows, "=".join(sorted(versions))
 
 
 def write_results(path: Path, rows: list[dict]) -> None:
@@ -125,7 +166,8 @@ def _values(rows: list[dict], column: str) -> list[str]:
         return sorted(vals)
 
 
-def _peak_factor(key: str) -> str | None:
+def peak_factor_of(key: str) -> str | None:
+    """The ``peak_factor`` a row's key names (``...|peak1.5``), as written; None for 1."""
     return next((p[4:] for p in key.split("|") if p.startswith("peak")), None)
 
 
@@ -139,7 +181,7 @@ def regenerate_command(rows: list[dict], path: Path) -> str:
            f"--radii-mm {joined('radius_mm')} --seeds {joined('seed')}"]
     if joined("footprint_mm"):
         cmd.append(f"--footprints-mm={joined('footprint_mm')}")
-    factors = sorted({f for f in (_peak_factor(r["key"]) for r in rows) if f})
+    factors = sorted({f for f in (peak_factor_of(r["key"]) for r in rows) if f})
     if factors:
         cmd.append(f"--peak-factor {','.join(factors)}")
     cmd.append(f"--out {path.as_posix()}")
@@ -154,7 +196,9 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
     case's fields and ``key``), when it is known; the command then makes all of it."""
     path = Path(path)
     status = {s: [r for r in rows if r["status"] == s] for s in STATUSES}
-    versions = sorted({r.get("code_version") or "unknown" for r in rows})
+    counts = Counter(r.get("code_version") or "unknown" for r in rows)
+    versions = (sorted(counts) if len(counts) < 2
+                else [f"{v} ({n} rows)" for v, n in sorted(counts.items())])
     wall = sum(float(r["wall_s"]) for r in rows if r.get("wall_s") not in (None, "")
                and float(r["wall_s"]) == float(r["wall_s"]))
     stamps = sorted(r["finished_at"] for r in rows)
@@ -166,6 +210,7 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
              "",
              f"- Code version (`sinkenv.io.code_version`, the scope that can change the rows): "
              f"{', '.join(versions)}" + (f"; datasheet written at commit {commit}" if commit else ""),
+             *certificate_lines(path),
              f"- Wall time: {wall / 3600:.2f} h summed over the rows"
              + (f", finished {stamps[0]} to {stamps[-1]}" if stamps else ""),
              "- Regenerate or resume (finished rows are kept; a table of another code version is "
@@ -270,6 +315,16 @@ def scatter_section(rows: list[dict]) -> list[str]:
             f"against t = {t_factor(3):.2f} on its own 3.", "",
             "| soil | gravity | cases | sd, % of the mean | degrees of freedom | Bartlett p | "
             "CI of 3 beds, % |", "|---|---|---|---|---|---|---|"] + out
+
+
+def certificate_lines(path: Path) -> list[str]:
+    """The datasheet's lines on the table's version certificates (none without any)."""
+    return [f"- Versions certified equal: {c['from']} = {c['to']} ({len(c['rows_rerun'])} rows of "
+            f"{c['from']} rerun under {c['to']} gave the same bits in "
+            f"{', '.join('`' + f + '`' for f in c['fields'])}; {c['date']}, CPU {c['cpu']}, "
+            f"numba target {c['numba_target']}: "
+            + ", ".join(f"`{r['key']}`" for r in c["rows_rerun"]) + ")"
+            for c in read_certificates(path)]
 
 
 def datasheet_path(path: Path) -> Path:

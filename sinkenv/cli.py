@@ -262,6 +262,24 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_recertify(args: argparse.Namespace) -> int:
+    from sinkenv.campaign_table import certificates_path
+    from sinkenv.sweep import VersionsDifferError, recertify
+
+    try:
+        cert = recertify(args.table, args.keys, args.rerun_errors, args.address, args.workers,
+                         progress=not args.quiet)
+    except VersionsDifferError as exc:
+        print(exc, file=sys.stderr)
+        return 1
+    rows = ", ".join(f"{r['key']} ({r['wall_s']:.0f} s)" for r in cert["rows_rerun"])
+    print(f"code version {cert['to']} gives the rows of {cert['from']} bit for bit ({rows}); "
+          f"certified in {certificates_path(args.table)}")
+    if cert.get("errors_superseded"):
+        print(f"{len(cert['errors_superseded'])} error rows moved aside: the next sweep reruns them")
+    return 0
+
+
 def _cmd_fit_models(args: argparse.Namespace) -> int:
     from sinkenv.bench.cheap_models import fit_models
 
@@ -455,6 +473,20 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--workers", type=int, default=None, help="local Ray CPUs (default: all cores)")
     sw.add_argument("--quiet", action="store_true")
     sw.set_defaults(func=_cmd_sweep)
+
+    rc = sub.add_parser("recertify", help="rerun some rows of a sweep table under this code: if "
+                        "every one gives the same bits, the table takes this version's rows too")
+    rc.add_argument("table", type=Path, help="a `sinkenv sweep` results CSV")
+    rc.add_argument("--keys", type=_words, default=None,
+                    help="the rows to rerun, by key, comma-separated (default: each entry's "
+                         "quickest row on a tilted bed and the quickest slope failure)")
+    rc.add_argument("--rerun-errors", action="store_true",
+                    help="then move the old version's error rows aside (<stem>.superseded.csv), "
+                         "so the next sweep runs them on this code")
+    rc.add_argument("--address", default=None, help="an existing Ray cluster; default: a local Ray")
+    rc.add_argument("--workers", type=int, default=None, help="local Ray CPUs (default: all cores)")
+    rc.add_argument("--quiet", action="store_true")
+    rc.set_defaults(func=_cmd_recertify)
 
     ch = sub.add_parser("chart", help="cost against error of every sinkage method (resumable)")
     ch.add_argument("--json", type=Path, default=Path("benchmarks/results/chart.json"),

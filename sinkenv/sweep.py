@@ -32,8 +32,8 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from sinkenv.campaign_table import (COLUMNS, check_one_version, read_results, runout_from_message,
-                                    write_datasheet, write_results)
+from sinkenv.campaign_table import (COLUMNS, check_one_version, peak_factor_of, read_results,
+                                    runout_from_message, write_datasheet, write_results)
 from sinkenv.io import code_version, git_commit
 
 
@@ -173,10 +173,7 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
 
     ``stop_after`` stops (as an interruption would) once that many new cases have finished:
     the tasks still running are cancelled and nothing unfinished is written."""
-    try:
-        import ray
-    except ImportError:
-        raise RuntimeError("sinkenv sweep needs Ray: pip install 'sinkenv[sweep]' (or ray)") from None
+    ray = _ray()
     from tqdm import tqdm
 
     rows = read_results(path)
@@ -191,13 +188,7 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
         if rows:
             write_datasheet(rows, path, plan, commit)
         return rows
-    started_here = not ray.is_initialized()
-    if started_here:
-        if address:
-            ray.init(address=address, log_to_driver=False)
-        else:
-            ray.init(num_cpus=workers or os.cpu_count(), include_dashboard=False,
-                     log_to_driver=False, runtime_env={"env_vars": {"NUMBA_NUM_THREADS": "1"}})
+    started_here = _start_ray(address, workers)
     remote = ray.remote(num_cpus=1)(run_case)
     pending = {remote.remote(c): c for c in spread_beds(todo)}
     finished = 0
@@ -230,6 +221,29 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
     return rows
 
 
+def _ray():
+    try:
+        import ray
+    except ImportError:
+        raise RuntimeError("sinkenv sweep needs Ray: pip install 'sinkenv[sweep]' (or ray)") from None
+    return ray
+
+
+def _start_ray(address: str | None, workers: int | None) -> bool:
+    """Start Ray unless it runs already (then its resources are the caller's): a cluster at
+    ``address``, or a local one of ``workers`` CPUs, numba pinned to one thread a task.
+    Returns whether it was started here (and so should be shut down here)."""
+    ray = _ray()
+    if ray.is_initialized():
+        return False
+    if address:
+        ray.init(address=address, log_to_driver=False)
+    else:
+        ray.init(num_cpus=workers or os.cpu_count(), include_dashboard=False,
+                 log_to_driver=False, runtime_env={"env_vars": {"NUMBA_NUM_THREADS": "1"}})
+    return True
+
+
 class CodeChangedError(RuntimeError):
     """The package changed on disk while a sweep ran: a finished case was computed by another
     code version than the table's."""
@@ -257,3 +271,172 @@ def summary(rows: list[dict]) -> str:
         w = f"{float(w):.2f}" if w and math.isfinite(float(w)) else "-"
         lines.append(f"{r['key']:<52} {r['status']:>13} {z:>10} {w:>8}")
     return "\n".join(lines)
+
+
+# --- recertifying a table under new code -------------------------------------------------
+#
+# A table refuses rows of another code version, and a DEM tranche costs a day of two cores.
+# Most code changes (a refactor, a fix in an error path, a new option off by default) do not
+# move any result, and the DEM is bit-reproducible on one kind of CPU (same seeds and numba
+# target, any thread count: ``tests/test_dem_engine.py``). So a change can be shown not to
+# move a table's results by rerunning some of its rows under the new code: every compared
+# field the same bits, or the certificate is refused. The check is a sample, not a proof
+# (the rows picked cover each entry on a tilted bed and a slope failure); a change meant to
+# move results starts a new table.
+
+#: the columns a rerun must reproduce exactly (as the CSV writes them: exact reprs)
+CERTIFIED_FIELDS = ("status", "peak_load_N", "sinkage_mm", "curve", "max_geom_depth_ratio",
+                    "packing_bulk", "runout_diameters")
+
+
+class VersionsDifferError(RuntimeError):
+    """A row rerun under the new code did not give the same bits: the versions are not equal."""
+
+
+def case_of_row(row: dict) -> SweepCase:
+    """The :class:`SweepCase` a results row was run as (checked against the row's key)."""
+    peak = peak_factor_of(row["key"])
+    case = SweepCase(row["backend"], float(row["slope_deg"]), row["entry"], row["soil"],
+                     row["gravity"], float(row["radius_mm"]), int(row["seed"]),
+                     float(row["footprint_mm"]) if row.get("footprint_mm") else None,
+                     float(peak) if peak else 1.0)
+    if case.key != row["key"]:
+        raise ValueError(f"row {row['key']!r} does not say the case it was run as ({case.key!r})")
+    return case
+
+
+def rows_to_rerun(rows: list[dict]) -> list[dict]:
+    """The rows a recertification reruns by default: for each entry, its quickest ``ok`` row
+    on a tilted bed (the tilt, rest and run-out path, and the entry's schedule), else on a
+    flat one; and the quickest slope failure, if the table has one."""
+    def quickest(rs):
+        return min(rs, key=lambda r: float(r["wall_s"] or "inf"), default=None)
+
+    picked = []
+    for entry in sorted({r["entry"] for r in rows}):
+        ok = [r for r in rows if r["entry"] == entry and r["status"] == "ok"]
+        picked.append(quickest([r for r in ok if float(r["slope_deg"]) > 0]) or quickest(ok))
+    picked.append(quickest([r for r in rows if r["status"] == "slope_failure"]))
+    return [r for r in picked if r is not None]
+
+
+def host_target() -> tuple[str, str]:
+    """This machine's CPU (its model name) and the target numba compiles for: what bit-for-bit
+    reproduction is tied to."""
+    import platform
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")), cpu)
+    except OSError:
+        pass
+    target = os.environ.get("NUMBA_CPU_NAME")
+    if not target:
+        try:
+            import llvmlite.binding as llvm
+
+            target = llvm.get_host_cpu_name()
+        except Exception:  # noqa: BLE001  (no llvmlite: say so rather than guess)
+            target = "unknown"
+    return cpu, target
+
+
+def _differences(old: dict, new: dict) -> list[str]:
+    out = []
+    for f in CERTIFIED_FIELDS:
+        a, b = old.get(f) or "", new.get(f) or ""
+        if a != b:
+            out.append(f"{f}: table {a[:80]!r}, rerun {b[:80]!r}")
+    if old["status"] == "slope_failure" and old.get("message") != new.get("message"):
+        out.append(f"message: table {old.get('message')!r}, rerun {new.get('message')!r}")
+    return out
+
+
+def recertify(path: Path, keys: list[str] | None = None, rerun_errors: bool = False,
+              address: str | None = None, workers: int | None = None,
+              progress: bool = True) -> dict:
+    """Show that this code gives the rows of the table ``path`` that an older code version
+    gave, by rerunning some of them (``keys``, or :func:`rows_to_rerun`) as Ray tasks, and
+    record it: a certificate in :func:`~sinkenv.campaign_table.certificates_path` (written
+    atomically), after which the table takes rows of this version beside the old ones
+    (:func:`~sinkenv.campaign_table.check_one_version`) and a fit reads them as one campaign.
+
+    Every rerun row must match its table row in :data:`CERTIFIED_FIELDS` exactly (a slope
+    failure's message too), or :class:`VersionsDifferError` names the rows and fields that
+    moved and nothing is certified. The reruns are not lost either way: they are appended to
+    ``<stem>.reruns.csv``. ``rerun_errors``: after certifying, move the old version's
+    ``error`` rows to ``<stem>.superseded.csv`` (an error path may be what changed), so the
+    next sweep of the table runs them on this code. Returns the certificate."""
+    from sinkenv.campaign_table import certificates_path, equivalent_versions, read_certificates
+    from sinkenv.io import write_json_atomic
+
+    ray = _ray()
+    from tqdm import tqdm
+
+    path = Path(path)
+    rows = read_results(path)
+    if not rows:
+        raise ValueError(f"{path} holds no finished rows to recertify")
+    scopes = {case_of_row(r).scope for r in rows}
+    if len(scopes) != 1:
+        raise ValueError(f"{path} holds rows of two code scopes ({sorted(scopes)}): one backend a table")
+    new = code_version(scopes.pop())
+    certificates = read_certificates(path)
+    same = equivalent_versions(new, certificates)
+    old_versions = sorted({r.get("code_version") or "unknown" for r in rows} - same)
+    if not old_versions:
+        raise ValueError(f"every row of {path} is of this code version ({new}) or certified "
+                         "equal to it: nothing to recertify")
+    if len(old_versions) > 1:
+        raise ValueError(f"{path} holds rows of {len(old_versions)} other versions "
+                         f"({', '.join(old_versions)}): recertify one table of one version at a time")
+    old = old_versions[0]
+    old_rows = [r for r in rows if (r.get("code_version") or "unknown") == old]
+    by_key = {r["key"]: r for r in old_rows}
+    if keys:
+        missing = [k for k in keys if k not in by_key]
+        if missing:
+            raise ValueError(f"keys must be rows of {path} of version {old}; not found: {missing}")
+        chosen = [by_key[k] for k in keys]
+    else:
+        chosen = rows_to_rerun(old_rows)
+    if not chosen:
+        raise ValueError(f"{path} has no ok or slope-failure row of version {old} to rerun")
+
+    started_here = _start_ray(address, workers)
+    remote = ray.remote(num_cpus=1)(run_case)
+    try:
+        refs = [remote.remote(case_of_row(r)) for r in chosen]
+        reruns = []
+        for ref in tqdm(refs, desc="recertify", unit="case", disable=not progress):
+            reruns.append(ray.get(ref))
+    finally:
+        if started_here:
+            ray.shutdown()
+    side = path.with_name(path.stem + ".reruns.csv")
+    write_results(side, read_results(side) + reruns)
+
+    moved = {r["key"]: _differences(r, n) for r, n in zip(chosen, reruns)}
+    moved = {k: d for k, d in moved.items() if d}
+    if moved:
+        raise VersionsDifferError(
+            f"this code ({new}) does not reproduce {len(moved)} of the {len(chosen)} rows of "
+            f"{path} rerun (version {old}); nothing certified, the reruns are in {side}:\n"
+            + "\n".join(f"  {k}: " + "; ".join(d) for k, d in moved.items()))
+    cpu, target = host_target()
+    cert = {"from": old, "to": new, "fields": list(CERTIFIED_FIELDS),
+            "rows_rerun": [{"key": r["key"], "wall_s": float(n["wall_s"])}
+                           for r, n in zip(chosen, reruns)],
+            "date": time.strftime("%Y-%m-%dT%H:%M:%S"), "commit": git_commit(),
+            "cpu": cpu, "numba_target": target}
+    errors = [r for r in old_rows if r["status"] == "error"] if rerun_errors else []
+    if rerun_errors:
+        cert["errors_superseded"] = [r["key"] for r in errors]
+    write_json_atomic(certificates_path(path), {"certificates": certificates + [cert]})
+    if errors:
+        gone = path.with_name(path.stem + ".superseded.csv")
+        write_results(gone, read_results(gone) + errors)  # kept before the table loses them
+        write_results(path, [r for r in rows if r not in errors])
+    write_datasheet(read_results(path), path, None, git_commit())
+    return cert
