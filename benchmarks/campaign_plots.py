@@ -46,6 +46,22 @@ def scatter(rows: list[dict], slope: float, entry: str, peak: float = 66.0) -> s
     return f"{s['sd_bed']:.2f} / {s['sd_footprint']:.2f}"
 
 
+def print_ensemble_sizes(pooled: dict, components_sd: float | None, beds=range(3, 9)) -> None:
+    """What ensemble a 95 % CI within 5 % of the mean needs (3 footprints a bed), at the
+    table's pooled bed scatter: with the pooled t (the scatter taken as the method's, known
+    from the table) and with the case's own t (B - 1 degrees of freedom, what a case's CI
+    over its own beds comes to on average), and at the variance components' bed scatter."""
+    print("beds (3 footprints each) and the 95 % CI they give, % of the mean:")
+    print(f"{'beds':>4} {'pooled t':>9} {'own t':>7}" + (f" {'components, own t':>18}"
+                                                         if components_sd is not None else ""))
+    for b in beds:
+        own = 100 * t_factor(b) * pooled["sd"] / b ** 0.5
+        line = f"{b:4d} {pooled_ci_percent(b, pooled):9.1f} {own:7.1f}"
+        if components_sd is not None:
+            line += f" {100 * t_factor(b) * components_sd / b ** 0.5:18.1f}"
+        print(line)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("table", type=Path)
@@ -91,6 +107,7 @@ def main(argv: list[str] | None = None) -> int:
                   f"to scatter by {100 * bed3:.1f} %, a 3-bed CI of "
                   f"+-{pooled_ci_percent(3, dict(pooled, sd=bed3)):.1f} % at the same degrees "
                   "of freedom")
+        print_ensemble_sizes(pooled, bed3 if comp is not None else None)
     standing = [c for c in cases if not c["failed"]]
     slopes = sorted({c["slope_deg"] for c in standing})
     print("\nfast entry against slow, paired by footprint (mean over beds of the bed's mean ratio, "

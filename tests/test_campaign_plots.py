@@ -29,5 +29,8 @@ def test_the_table_prints_each_case_and_the_pooled_scatter_and_draws_both_figure
     # (m_b / m - 1)^2: 2 (1/13)^2 + 2 (1/27)^2 over 4 degrees of freedom
     sd = 100 * ((2 / 13 ** 2 + 2 / 27 ** 2) / 4) ** 0.5
     assert f"pooled over the table's 2 cases of 2 or more: {sd:.2f} %" in out
+    # the ensemble sizes: 4 beds with the pooled t (4 degrees of freedom: 2.776) and their own (3.182)
+    four = next(ln for ln in out.splitlines() if ln.split()[:1] == ["4"])
+    assert four.split()[1:] == [f"{2.776 * sd / 2:.1f}", f"{3.182 * sd / 2:.1f}"]
     assert (tmp_path / "campaign_toyoura_earth_slopes.png").is_file()
     assert (tmp_path / "campaign_toyoura_earth_curves.png").is_file()
