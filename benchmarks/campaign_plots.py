@@ -29,7 +29,7 @@ from sinkenv.distilled import peak_load
 from sinkenv.distilled import campaign_cases
 from sinkenv.plots import plot_load_sinkage, plot_sinkage_vs_slope
 from sinkenv.reference import bench_sinkage
-from sinkenv.stats import nested_summary, t_factor
+from sinkenv.stats import bed_mean_sd, nested_summary, t_factor
 from sinkenv.terramechanics.bekker import BekkerModel
 
 
@@ -100,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
               f"mean (the CIs above: each case's own beds, t = {t_factor(3):.2f} for 3)")
         comp = pooled_components(bed_footprints(rows, peak))
         if comp is not None:
-            bed3 = (comp["sd_bed"] ** 2 + comp["sd_footprint"] ** 2 / 3) ** 0.5
+            bed3 = bed_mean_sd(comp["sd_bed"], comp["sd_footprint"], 3)
             print(f"the variance components pooled over its {comp['n_cases']} complete cases: "
                   f"between beds {100 * comp['sd_bed']:.1f} %, between footprints "
                   f"{100 * comp['sd_footprint']:.1f} %; they predict a bed mean of 3 footprints "

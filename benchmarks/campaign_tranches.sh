@@ -37,7 +37,7 @@ for tranche in "${tranches[@]}"; do
     gravity=${tranche##*:}
     version=$(python -c "from sinkenv.io import code_version; print(code_version('dem'))")
     echo "== $(date -u +%FT%TZ) tranche $soil / $gravity, code version $version"
-    grid=(--soils "$soil" --gravities "$gravity" --seeds 0,1,2 --footprints-mm=-30,0,30
+    grid=(--soils "$soil" --gravities "$gravity" --seeds 0,1,2,3 --footprints-mm=-30,0,30
           --peak-factor 1.5 --workers "${WORKERS:-2}"
           --out "benchmarks/results/campaign_${soil}_${gravity}.csv")
     for first in ${PRIORITY:-}; do

@@ -58,20 +58,14 @@ def divide_dashpots(divisor: float) -> None:
     contact.dashpot_constants = divided
 
 
-def scaled_fingers(hinge_factor: float, slider_factor: float):
-    """A :class:`~sinkenv.bench.simulation.GripperBench` whose phalanx hinges' and finger
-    slides' spring stiffnesses are the model's times the factors."""
-    from sinkenv.bench.simulation import GripperBench
+def scale_fingers(bench, hinge_factor: float, slider_factor: float) -> None:
+    """Multiply the phalanx hinges' and finger slides' spring stiffnesses of ``bench`` (a
+    :class:`~sinkenv.bench.simulation.GripperBench`, before it runs) by the factors."""
     from sinkenv.model import GripperIndex
 
-    class ScaledFingers(GripperBench):
-        def __init__(self, *args, **kw):
-            super().__init__(*args, **kw)
-            ix = GripperIndex.of(self.model)
-            self.model.jnt_stiffness[ix.hinge_joints] *= hinge_factor
-            self.model.jnt_stiffness[ix.slider_joints] *= slider_factor
-
-    return ScaledFingers
+    ix = GripperIndex.of(bench.model)
+    bench.model.jnt_stiffness[ix.hinge_joints] *= hinge_factor
+    bench.model.jnt_stiffness[ix.slider_joints] *= slider_factor
 
 
 def grain_friction(sliding: float | None, rolling: float | None) -> None:
@@ -96,21 +90,19 @@ def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
         dashpot_divisor: float = 1.0, hinge_factor: float = 1.0,
         slider_factor: float = 1.0, sliding_friction: float | None = None,
         rolling_friction: float | None = None) -> dict:
-    import sinkenv.bench.cases as cases
     from sinkenv.bench import BenchCase, DEMSettings
     from sinkenv.model import GripperIndex
 
     if dashpot_divisor != 1.0:
         divide_dashpots(dashpot_divisor)
-    if (hinge_factor, slider_factor) != (1.0, 1.0):
-        # BenchCase.simulate builds its bench through this name
-        cases.GripperBench = scaled_fingers(hinge_factor, slider_factor)
     if (sliding_friction, rolling_friction) != (None, None):
         grain_friction(sliding_friction, rolling_friction)
     dem = DEMSettings(time_compression=k, seeds=(seed,), footprints=(1e-3 * offset_mm,))
     wall = time.perf_counter()
-    bench, result = BenchCase(slope_deg=slope, entry=entry, backend="dem",
-                              dem=dem).simulate(False, 1e-3 * offset_mm, seed)
+    case = BenchCase(slope_deg=slope, entry=entry, backend="dem", dem=dem)
+    bench, protocol = case.prepare(False, 1e-3 * offset_mm, seed)
+    scale_fingers(bench, hinge_factor, slider_factor)
+    result = case.execute(bench, protocol)
     ix = GripperIndex.of(bench.model)
     q = lambda j: float(bench.data.qpos[bench.model.jnt_qposadr[j]])  # noqa: E731
     return {"slope_deg": slope, "entry": entry, "time_compression": k, "seed": seed,

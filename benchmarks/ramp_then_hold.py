@@ -21,10 +21,7 @@ import time
 
 import numpy as np
 
-from sinkenv.bench.cases import BenchCase
-from sinkenv.bench.load_law import FastEntry
-from sinkenv.bench.simulation import GripperBench
-from sinkenv.coupling.dem_ground import DEMGround
+from sinkenv.bench.cases import BenchCase, DEMSettings
 from sinkenv.io import provenance, write_json_atomic
 
 PEAK_N = 66.0
@@ -32,16 +29,11 @@ PEAK_N = 66.0
 
 def run(k: float, hold: float, seed: int, offset_mm: float, slope: float,
         rolling_damping: float | None) -> dict:
-    case = BenchCase(slope_deg=slope, entry="fast", peak_load=PEAK_N)
-    spec = case.dem.bed_spec(case.soil, case.slope_deg, case.gravity, seed)
+    case = BenchCase(slope_deg=slope, entry="fast", peak_load=PEAK_N,
+                     dem=DEMSettings(time_compression=k))
     kw = {} if rolling_damping is None else {"rolling_damping": rolling_damping}
-    ground = DEMGround(spec, substeps=case.dem.substeps, offset=(1e-3 * offset_mm, 0.0), **kw)
-    bench = GripperBench(case.slope_deg, case.gravity, ground=ground, timestep=case.timestep,
-                         mount=case.mount, pivot_height=case.pivot_height,
-                         wrist_stiffness=case.wrist_stiffness, wrist=case.wrist)
-    law = bench.law(peak=PEAK_N, preload=case.preload_N)
-    # as BenchCase.simulate compresses the fast entry, then the hold set in simulated seconds
-    entry = FastEntry(law, preload_max_hold=1.0).compressed(k)
+    bench, entry = case.prepare(False, 1e-3 * offset_mm, seed, **kw)
+    # the case's compressed fast entry, then the hold set in simulated seconds
     entry = dataclasses.replace(entry, hold=hold)
     wall = time.perf_counter()
     result = bench.run_fast(entry, record_dt=0.01)

@@ -241,7 +241,15 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
     lines += [f"- `{r['key']}`: surface run-out {runout(r)} diameters; {r.get('message') or ''}"
               .rstrip("; ") for r in status["slope_failure"]] or ["None."]
     lines += ["", "## Errors", ""]
-    lines += [f"- `{r['key']}`: {r.get('message') or ''}" for r in status["error"]] or ["None."]
+
+    def kept(r: dict) -> str:
+        if not r.get("curve"):
+            return ""
+        load = json.loads(r["curve"])["load_N"]
+        return f" (its curve kept up to {load[-1]:.1f} N, where it stopped)" if load else ""
+
+    lines += [f"- `{r['key']}`: {r.get('message') or ''}{kept(r)}"
+              for r in status["error"]] or ["None."]
     return "\n".join(lines) + "\n"
 
 

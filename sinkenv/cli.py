@@ -155,26 +155,6 @@ def _resumed(path: Path | None, request: dict) -> dict:
     return done
 
 
-def _table_result(d: dict):
-    """A :class:`~sinkenv.bench.simulation.BenchResult` rebuilt from a resumed case's dict,
-    enough for :func:`~sinkenv.bench.format_table` (the joint-limit checks are not in the
-    file: nan)."""
-    from sinkenv.bench.simulation import BenchResult, LoadCurve
-
-    core = ("slope_deg", "entry", "soil", "gravity", "backend", "mount", "peak_load_N",
-            "sinkage_mm", "curve", "palm_speed_end_mm_s", "wall_s", "sim_time_s", "gravity_arg")
-    curve = LoadCurve(load_N=list(d["curve"]["load_N"]),
-                      sinkage_m=[1e-3 * z for z in d["curve"]["sinkage_mm"]])
-    nan = float("nan")
-    return BenchResult(slope_deg=d["slope_deg"], entry=d["entry"], gravity=d["gravity"],
-                       backend=d["backend"], peak_load_N=d["peak_load_N"],
-                       sinkage_m=1e-3 * d["sinkage_mm"], curve=curve,
-                       palm_speed_end=1e-3 * d["palm_speed_end_mm_s"],
-                       max_limit_violation_rad=nan, max_limit_violation_m=nan,
-                       wall_s=d["wall_s"], sim_time_s=d["sim_time_s"], soil=d["soil"],
-                       mount=d["mount"], extras={k: v for k, v in d.items() if k not in core})
-
-
 def _report_bench(args: argparse.Namespace, runs: list, ground: str) -> int:
     """Run each ``(case fields, run)`` of ``sinkenv bench``; print the table, write the JSON
     and the plot. A slope failure is reported (stderr, the JSON's ``failed``), not a sinkage.
@@ -183,6 +163,7 @@ def _report_bench(args: argparse.Namespace, runs: list, ground: str) -> int:
     was run for, and a rerun of the same request resumes it: the cases it holds are not run
     again (a long ``--slopes all`` survives a stop, losing at most the case under way)."""
     from sinkenv.bench import format_table
+    from sinkenv.bench.simulation import BenchResult
     from sinkenv.errors import SlopeFailure
     from sinkenv.io import provenance, write_json_atomic
 
@@ -206,7 +187,8 @@ def _report_bench(args: argparse.Namespace, runs: list, ground: str) -> int:
     for fields, run in runs:
         kind, old = done.get(_case_key(fields), (None, None))
         if kind == "case":
-            results.append(_table_result(old))
+            results.append(BenchResult.from_dict(
+                {k: v for k, v in old.items() if k != "gravity_arg"}))
             dicts.append(old)
         elif kind == "failed":
             failed.append(old)
@@ -422,7 +404,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run the load law this many times faster (DEM)")
     b.add_argument("--seeds", type=_seeds, default=None,
                    help="DEM bed seeds, e.g. 0,1,2 or 0-4: independent beds of the ensemble "
-                        "(default 0,1,2)")
+                        "(default 0-3)")
     b.add_argument("--seed", type=int, default=None, help="one bed of this seed (= --seeds S)")
     b.add_argument("--footprints-mm", type=_numbers, default=None,
                    help="DEM footprint offsets on each bed along x, mm (default -30,0,30)")

@@ -128,16 +128,24 @@ def ensemble_curves(rows: Iterable[dict], n_load: int = N_LOAD) -> list[Ensemble
     """The campaign's cases from ``sinkenv sweep`` rows (a row per bed or per footprint).
 
     Rows of one case (soil, gravity, entry, slope) are grouped by bed seed; each footprint's
-    curve is put on a common ``F*`` grid (linear interpolation; the grid spans what every row
-    of the case covers), a bed's curve is its footprints' mean, and the case's is the mean
-    over beds with a Student-t CI over beds (:func:`sinkenv.stats.mean_ci`). Error rows are
-    skipped; a case whose rows are all slope failures is ``failed``."""
+    curve is put on a common ``F*`` grid (linear interpolation; the grid spans what every
+    finished row of the case covers), a bed's curve is its footprints' mean, and the case's is
+    the mean over beds with a Student-t CI over beds (:func:`sinkenv.stats.mean_ci`). A case
+    whose rows are all slope failures is ``failed``.
+
+    An error row that kept the curve it had measured before it stopped (a blow-up or an edge
+    of the box past some load: ``curve`` filled) counts at the loads it reached and no
+    further: there a bed's mean is over its footprints that reached the load, and a bed none
+    of whose footprints did is left out (``n_beds`` counts the beds at the grid's start).
+    Above such a stop the mean is over the footprints that went on, which may be the
+    shallower ones: the datasheet lists the stops. Error rows without a curve are skipped."""
     from sinkenv.constants import gravity_value
     from sinkenv.stats import mean_ci
 
     cases: dict[tuple, dict] = {}
     for r in rows:
-        if r["status"] == "error":
+        partial = r["status"] == "error"
+        if partial and not r.get("curve"):
             continue
         g = gravity_value(r["gravity"])
         key = (r["soil"], g, r["entry"], float(r["slope_deg"]))
@@ -147,22 +155,27 @@ def ensemble_curves(rows: Iterable[dict], n_load: int = N_LOAD) -> list[Ensemble
         curve = json.loads(r["curve"])
         f = np.asarray(curve["load_N"], float) / peak_load(g)
         z = np.asarray(curve["sinkage_mm"], float)
-        beds.setdefault(int(r["seed"]), []).append((f, z))
+        if partial and f.size < 2:
+            continue
+        beds.setdefault(int(r["seed"]), []).append((f, z, partial))
     out = []
     for (soil, g, entry, slope), beds in sorted(cases.items()):
         if not beds:  # every row of the case a slope failure
             out.append(EnsembleCurve(soil, g, entry, slope, [], [], [], 0, failed=True))
             continue
-        curves = [fz for fps in beds.values() for fz in fps]
-        lo = max(f[0] for f, _ in curves)
-        hi = min(f[-1] for f, _ in curves)
+        curves = [c for fps in beds.values() for c in fps]
+        finished = [c for c in curves if not c[2]] or curves
+        lo = max(f[0] for f, _, _ in curves)
+        hi = min(f[-1] for f, _, _ in finished)
         grid = np.linspace(lo, hi, n_load)
-        bed_curves = np.array([np.mean([np.interp(grid, f, z) for f, z in fps], axis=0)
-                               for fps in beds.values()])
-        stats = [mean_ci(bed_curves[:, k]) for k in range(n_load)]
-        out.append(EnsembleCurve(soil, g, entry, slope, grid.tolist(),
-                                 [m for m, _ in stats], [ci for _, ci in stats],
-                                 len(bed_curves)))
+        mean, ci = [], []
+        for x in grid:
+            bed_means = [np.mean([np.interp(x, f, z) for f, z, _ in fps if f[-1] >= x - 1e-12])
+                         for fps in beds.values() if any(f[-1] >= x - 1e-12 for f, _, _ in fps)]
+            m, c = mean_ci(bed_means)
+            mean.append(m)
+            ci.append(c)
+        out.append(EnsembleCurve(soil, g, entry, slope, grid.tolist(), mean, ci, len(beds)))
     return out
 
 

@@ -105,7 +105,7 @@ NOT_DEM_RESULTS = ("envs/", "terramechanics/", "backends.py", "chart.py", "cli.p
                    "__main__.py", "plots.py", "render.py", "progress.py", "validation.py",
                    "fitting.py", "sweep.py", "campaign_table.py", "distilled.py",
                    "bench/cheap_models.py", "fast_backends.json", "distilled_model.json",
-                   "ppo_gripper_sinkage_vecnormalize.json")
+                   "ppo_gripper_sinkage_vecnormalize.json", "ensemble_scatter.json")
 
 CODE_SCOPES = ("all", "dem")
 
@@ -117,6 +117,10 @@ def code_version(scope: str = "all") -> str:
     :data:`NOT_DEM_RESULTS`). Results tables record it; a table never mixes rows of two
     versions (:mod:`sinkenv.sweep`)."""
     return _code_version(scope)  # hashed_files refuses an unknown scope
+
+
+#: the data packages installed as sinkenv.mjcf and sinkenv.models (their folders in a wheel)
+DATA_PACKAGES = ("mjcf", "models")
 
 
 def hashed_files(scope: str = "all") -> list[Path]:
@@ -131,8 +135,12 @@ def hashed_files(scope: str = "all") -> list[Path]:
                                          for x in NOT_DEM_RESULTS)
 
     root = Path(__file__).resolve().parent
+    # the sources; a wheel also installs the data packages mjcf/ and models/ inside the
+    # package (an editable install leaves them beside it): their files are hashed below, by
+    # name, and their package markers not at all, so both layouts give one version
     out = [p for p in sorted(root.rglob("*.py"))
-           if "__pycache__" not in p.parts and wanted(p.relative_to(root).as_posix())]
+           if "__pycache__" not in p.parts and p.relative_to(root).parts[0] not in DATA_PACKAGES
+           and wanted(p.relative_to(root).as_posix())]
     for pkg, pattern in (("sinkenv.mjcf", "*.xml"), ("sinkenv.models", "*.json")):
         try:
             folder = Path(str(resources.files(pkg)))

@@ -101,9 +101,15 @@ def agree(a: tuple[float, float], b: tuple[float, float]) -> bool:
     return abs(a[0] - b[0]) <= math.hypot(a[1], b[1])
 
 
+def bed_mean_sd(sd_bed: float, sd_footprint: float, footprints: int) -> float:
+    """How much the mean of ``footprints`` footprints on one bed scatters from bed to bed,
+    given the two variance components: ``sqrt(sd_bed^2 + sd_footprint^2 / F)``."""
+    return math.sqrt(sd_bed**2 + sd_footprint**2 / footprints)
+
+
 def predicted_ci(sd_bed: float, sd_footprint: float, beds: int, footprints: int,
                  level: float = CONFIDENCE) -> float:
     """Half-width of the CI an ensemble of ``beds`` x ``footprints`` would have, given the two
-    measured variance components: ``t_{beds-1} sqrt(sd_bed^2 + sd_footprint^2 / F) / sqrt(B)``
-    (to choose the default ensemble by measurement)."""
-    return t_factor(beds, level) * math.sqrt(sd_bed**2 + sd_footprint**2 / footprints) / math.sqrt(beds)
+    measured variance components: ``t_{beds-1} bed_mean_sd / sqrt(B)`` (to choose the default
+    ensemble by measurement)."""
+    return t_factor(beds, level) * bed_mean_sd(sd_bed, sd_footprint, footprints) / math.sqrt(beds)

@@ -123,6 +123,16 @@ def _row(case: SweepCase, **fields) -> dict:
             "code_version": code_version(case.scope), **fields}
 
 
+def _measured(row: dict, r) -> None:
+    """Fill ``row``'s measured columns from a bench result (finished, or partial: its curve
+    ends where the run stopped, and ``sinkage_mm`` stays empty)."""
+    row["max_geom_depth_ratio"] = _num(r.extras.get("max_geom_depth_ratio"))
+    row["packing_bulk"] = _num(r.extras.get("packing_bulk"))
+    row["runout_diameters"] = _num(r.extras.get("runout_diameters"))
+    row["curve"] = json.dumps({"load_N": r.curve.load_N,
+                               "sinkage_mm": [1e3 * z for z in r.curve.sinkage_m]})
+
+
 def run_case(case: SweepCase) -> dict:
     """Run one case; never raises: the outcome is a row."""
     from dataclasses import replace
@@ -151,16 +161,17 @@ def run_case(case: SweepCase) -> dict:
         row["peak_load_N"] = repr(float(bc.peak_N))
         r = bc.run()
         row["sinkage_mm"] = repr(1e3 * r.sinkage_m)
-        row["max_geom_depth_ratio"] = _num(r.extras.get("max_geom_depth_ratio"))
-        row["packing_bulk"] = _num(r.extras.get("packing_bulk"))
-        row["runout_diameters"] = _num(r.extras.get("runout_diameters"))
-        row["curve"] = json.dumps({"load_N": r.curve.load_N,
-                                   "sinkage_mm": [1e3 * z for z in r.curve.sinkage_m]})
+        _measured(row, r)
     except SlopeFailure as exc:
         row["status"], row["message"] = "slope_failure", str(exc)
         row["runout_diameters"] = _num(runout_from_message(str(exc)))
     except Exception as exc:  # noqa: BLE001  (recorded; the sweep goes on)
         row["status"], row["message"] = "error", f"{type(exc).__name__}: {exc}"
+        partial = getattr(exc, "partial", None)
+        if partial is not None and case.footprint_mm is not None:
+            # a row of one footprint keeps its curve up to the stop (a row of a bed's mean
+            # over footprints has no partial mean to keep)
+            _measured(row, partial)
     row["wall_s"] = repr(time.perf_counter() - t0)
     row["finished_at"] = time.strftime("%Y-%m-%dT%H:%M:%S")
     return row

@@ -32,11 +32,12 @@ pytestmark = pytest.mark.bench
 #: central footprints can tell from their scatter, SD about 2.3 mm between beds); the 10 %
 #: target is the ensemble marker's, and is missed (the note on issue 19)
 TOLERANCE: dict[float, float] = {0.0: 0.10, 25.0: 0.45}
-#: the ensemble of these tests: the default's 3 beds (bed seeds 0, 1, 2), one footprint each
-#: (the centre). The beds are the independent unit and the footprints on one bed add little
-#: to the CI (docs/validation.md, "Scatter"), while they would triple the cost: on a fresh
-#: machine (CI) the 3 x 3 default at 0 and 25 deg is about an hour on 2 cores
-BENCH_DEM = DEMSettings(footprints=(0.0,))
+#: the ensemble of these tests: 3 beds (bed seeds 0, 1, 2; the default has 4), one footprint
+#: each (the centre). The beds are the independent unit and the footprints on one bed add
+#: little to the CI (docs/validation.md, "Scatter"), while they would triple the cost: on a
+#: fresh machine (CI) the 3 x 3 ensemble at 0 and 25 deg is about an hour on 2 cores, and a
+#: fourth bed adds two bed builds and two footsteps
+BENCH_DEM = DEMSettings(seeds=(0, 1, 2), footprints=(0.0,))
 
 
 @pytest.mark.parametrize("slope", sorted(TOLERANCE))

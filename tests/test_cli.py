@@ -6,6 +6,7 @@ import sys
 
 import pytest
 
+from sinkenv.bench.cases import DEFAULT_BED_SEEDS
 from sinkenv.cli import main
 
 
@@ -125,9 +126,10 @@ def test_a_first_dem_bench_off_a_terminal_logs_each_phase_in_at_most_30_lines(
     out = capsys.readouterr()
     lines = (out.err + out.out).strip().splitlines()
     assert len(lines) <= 30, "\n".join(lines)
-    assert built == [0, 1, 2]
-    assert sum(ln.startswith("bed ") and "1/1 built" in ln for ln in lines) == 3
-    assert sum("footprint" in ln or "/9 " in ln for ln in lines) >= 9
+    beds_n = len(DEFAULT_BED_SEEDS)  # the default ensemble: its beds x 3 footprints
+    assert built == list(DEFAULT_BED_SEEDS)
+    assert sum(ln.startswith("bed ") and "1/1 built" in ln for ln in lines) == beds_n
+    assert sum("footprint" in ln or f"/{3 * beds_n} " in ln for ln in lines) >= 3 * beds_n
     assert any(ln.startswith("DEM kernels: 1/1 ready") for ln in lines)
     assert "settle t=" not in out.err + out.out
 
@@ -162,6 +164,6 @@ def test_a_first_dem_bench_on_a_terminal_shows_one_bar_per_phase(tmp_path, monke
     assert main(["bench"]) == 0
     descs = [b.desc for b in bars]
     assert descs[0] == "DEM kernels"
-    assert sum(d.startswith("bed ") for d in descs) == 3
+    assert sum(d.startswith("bed ") for d in descs) == len(DEFAULT_BED_SEEDS)
     assert sum(d.startswith("0 deg, ") for d in descs) == 1
     assert all(b.n == b.total for b in bars), [(b.desc, b.n, b.total) for b in bars]

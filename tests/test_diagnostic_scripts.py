@@ -38,7 +38,8 @@ def test_scaled_fingers_scale_the_hinges_and_slides_only():
     from sinkenv.model import GripperIndex
 
     variant = load_script("benchmarks/footprint_variant.py")
-    plain, scaled = GripperBench(), variant.scaled_fingers(3.0, 0.5)()
+    plain, scaled = GripperBench(), GripperBench()
+    variant.scale_fingers(scaled, 3.0, 0.5)
     ix = GripperIndex.of(plain.model)
     k0, k1 = plain.model.jnt_stiffness, scaled.model.jnt_stiffness
     np.testing.assert_allclose(k1[ix.hinge_joints], 3.0 * k0[ix.hinge_joints])

@@ -211,7 +211,8 @@ def test_campaign_rows_become_ensemble_curves_with_their_ci_over_beds():
         f = [5.0, 30.0, 66.0]
         return {"status": status, "soil": "toyoura", "gravity": "earth", "entry": "slow",
                 "slope_deg": "10.0", "seed": str(seed), "footprint_mm": str(x),
-                "curve": json.dumps({"load_N": f, "sinkage_mm": [0.0, 5 * scale, 10 * scale]})}
+                "curve": "" if status == "error" else  # a blow-up that kept no curve
+                json.dumps({"load_N": f, "sinkage_mm": [0.0, 5 * scale, 10 * scale]})}
 
     rows = [row(0, -30, 1.0), row(0, 30, 1.2), row(1, 0, 0.9), row(1, 30, 1.1),
             row(2, 0, 0.0, "error")]

@@ -37,6 +37,32 @@ def test_every_subpackage_is_installed():
     assert found <= listed, f"not installed by pip: {sorted(found - listed)}"
 
 
+def test_a_wheels_layout_hashes_the_same_sources_as_an_editable_install(tmp_path, monkeypatch):
+    """A wheel installs mjcf/ and models/ inside the package, with their package markers: the
+    sources hashed must be the same files either way (CI's `pip install .` against a
+    checkout's campaign)."""
+    import shutil
+
+    import sinkenv.io as sio
+
+    root = Path(sio.__file__).resolve().parent
+    ignore = shutil.ignore_patterns("__pycache__")
+    wheel = tmp_path / "site" / "sinkenv"
+    shutil.copytree(root, wheel, ignore=ignore)
+    for data in sio.DATA_PACKAGES:
+        if (root.parent / data).is_dir():  # an editable checkout: lay it out as a wheel does
+            shutil.copytree(root.parent / data, wheel / data, ignore=ignore)
+    assert (wheel / "mjcf" / "__init__.py").is_file()
+
+    def sources(folder):
+        return sorted(p.relative_to(folder).as_posix() for p in sio.hashed_files("dem")
+                      if p.suffix == ".py")
+
+    mine = sources(root)
+    monkeypatch.setattr(sio, "__file__", str(wheel / "io.py"))
+    assert sources(wheel) == mine
+
+
 def test_the_code_version_does_not_depend_on_where_the_data_files_lie(tmp_path, monkeypatch):
     """An editable install finds mjcf/ and models/ beside the package, a wheel inside it: the
     same files must give the same version."""

@@ -81,4 +81,7 @@ def test_the_predicted_ci_of_an_ensemble_size_follows_from_the_two_components():
     assert predicted_ci(0.0, 1.0, 3, 4) == pytest.approx(t_factor(3) * 0.5 / math.sqrt(3))
     assert predicted_ci(1.0, 0.0, 5, 1) == pytest.approx(t_factor(5) / math.sqrt(5))
     # more footprints cannot beat the bed-to-bed scatter; more beds can
+    from sinkenv.stats import bed_mean_sd
+
+    assert bed_mean_sd(0.03, 0.04, 4) == pytest.approx(math.hypot(0.03, 0.02))
     assert predicted_ci(1.0, 1.0, 3, 100) > predicted_ci(1.0, 1.0, 6, 1)

@@ -32,8 +32,11 @@ from sinkenv.stats import nested_summary
 from sinkenv.validation import check_int, check_range
 
 ENTRIES = ("slow", "fast")
-#: independent beds of a DEM case by default (see README, "Scatter and ensembles")
-DEFAULT_BED_SEEDS = (0, 1, 2)
+#: independent beds of a DEM case by default (see README, "Scatter and ensembles"): 4, so that
+#: at the bed means' scatter pooled over the x5 Toyoura campaign (4.26 % of the mean, 23
+#: degrees of freedom, 2026-12-22) a case's 95 % CI is +-4.4 % of its mean (3 beds: +-5.1 %,
+#: over issue 19's 5 %; ``benchmarks/campaign_plots.py`` prints the table of sizes)
+DEFAULT_BED_SEEDS = (0, 1, 2, 3)
 #: below this gravity (m/s^2) the sand backends refuse: no frictional strength, no settled bed
 SOIL_GRAVITY_MIN = 0.1
 BACKENDS = ("dem", "rft", "bekker", "rigid")
@@ -290,10 +293,15 @@ class BenchCase:
         """The peak load, N (``peak_load``, or 66 N x g / 9.81)."""
         return self.peak_load if self.peak_load is not None else bench_peak_load(self.gravity)
 
-    def ground(self, progress: bool = False, offset: float = 0.0, seed: int | None = None):
+    def ground(self, progress: bool = False, offset: float = 0.0, seed: int | None = None,
+               **dem_kw):
         """The ground model of this case (the DEM bed of bed seed ``seed``, default the
         ensemble's first, is prepared through the cache); ``offset`` moves the footprint along
-        the bed's x axis, m."""
+        the bed's x axis, m; ``dem_kw`` go to :class:`~sinkenv.coupling.dem_ground.DEMGround`
+        (a study's change of its options; refused off the DEM)."""
+        if dem_kw and self.backend != "dem":
+            raise ValueError(f"ground options {sorted(dem_kw)} are the DEM's; backend is "
+                             f"{self.backend!r}")
         if self.backend == "rigid":
             return RigidFloor()
         if self.backend == "rft":
@@ -306,7 +314,7 @@ class BenchCase:
 
         spec = self.dem.bed_spec(self.soil, self.slope_deg, self.gravity, seed)
         return DEMGround(spec, substeps=self.dem.substeps,
-                         offset=(offset, 0.0))
+                         offset=(offset, 0.0), **dem_kw)
 
     def run(self, progress: bool = False) -> BenchResult:
         """Run the case. On the DEM, the ensemble of :class:`DEMSettings`: every footprint on
@@ -365,41 +373,81 @@ class BenchCase:
             pack = bed.info.get("packing_bulk")
             bar.update(1, f"built, {bed.n} grains" + (f", packing {pack:.3f}" if pack else ""))
 
-    def simulate(self, progress: bool = False, offset: float = 0.0,
-                 seed: int | None = None) -> tuple[GripperBench, BenchResult]:
-        """Run the case on one footprint (``offset`` along the bed's x, m) of one bed (``seed``,
-        default the first of the ensemble); (the bench in its final state, the result)."""
+    def prepare(self, progress: bool = False, offset: float = 0.0, seed: int | None = None,
+                **ground_kw) -> tuple[GripperBench, FastEntry | SlowEntry]:
+        """The bench of one footprint (``offset`` along the bed's x, m) of one bed (``seed``,
+        default the first of the ensemble), and the entry it will run, both not yet run.
+
+        :meth:`simulate` is ``execute(*prepare(...))``. A study that changes one part of the
+        case (the gripper's springs, the entry's hold, the ground's options ``ground_kw``, for
+        example ``rolling_damping``) changes what this returns, then runs :meth:`execute`:
+        the rest is the case's own set-up, not a copy of it."""
         t0 = time.perf_counter()
-        ground = self.ground(progress, offset, seed)
-        prep = time.perf_counter() - t0
+        ground = self.ground(progress, offset, seed, **ground_kw)
+        prepare_s = time.perf_counter() - t0
         bench = GripperBench(self.slope_deg, self.gravity, ground=ground, timestep=self.timestep,
                              mount=self.mount, pivot_height=self.pivot_height,
                              wrist_stiffness=self.wrist_stiffness, wrist=self.wrist)
+        bench.prepare_s = prepare_s  # the bed's preparation (or its cache load), s
+        return bench, self.entry_protocol(bench)
+
+    def entry_protocol(self, bench: GripperBench) -> FastEntry | SlowEntry:
+        """The case's entry on ``bench``'s load law, compressed as the DEM runs it (the
+        compression, and on other planets the grains' speed scale, :class:`DEMSettings`)."""
         law = bench.law(peak=self.peak_N, preload=self.preload_N)
-        v = self.dem.speed_scale(self.gravity) if self.backend == "dem" else 1.0
-        k = self.dem.time_compression * v if self.backend == "dem" else 1.0
+        v, k = self.speed_and_compression()
         if self.entry == "fast":
             entry = FastEntry(law, rate=self.rate if self.rate is not None
                               else bench_rate(self.gravity))
             if self.backend == "dem":
                 entry = replace(entry, preload_max_hold=1.0)
-            result = bench.run_fast(entry.compressed(k) if k != 1.0 else entry,
-                                    record_dt=0.01 / k)
-        else:
-            entry = SlowEntry(law, increment=bench_increment(self.gravity))
-            if k != 1.0:
-                entry = entry.compressed(k)
-            if v != 1.0:  # the settling criterion is a speed: in the grains' own units
-                entry = replace(entry, settle_speed=entry.settle_speed * v)
-            result = bench.run_slow(entry)
+            return entry.compressed(k) if k != 1.0 else entry
+        entry = SlowEntry(law, increment=bench_increment(self.gravity))
+        if k != 1.0:
+            entry = entry.compressed(k)
+        if v != 1.0:  # the settling criterion is a speed: in the grains' own units
+            entry = replace(entry, settle_speed=entry.settle_speed * v)
+        return entry
+
+    def speed_and_compression(self) -> tuple[float, float]:
+        """(the grains' speed scale against Earth's, the protocol's total speed-up): both 1
+        off the DEM."""
+        if self.backend != "dem":
+            return 1.0, 1.0
+        v = self.dem.speed_scale(self.gravity)
+        return v, self.dem.time_compression * v
+
+    def execute(self, bench: GripperBench, entry: FastEntry | SlowEntry) -> BenchResult:
+        """Run ``entry`` on ``bench`` (from :meth:`prepare`) and label the result as this case's."""
+        from sinkenv.errors import SimulationError
+
+        _, k = self.speed_and_compression()
+        try:
+            if isinstance(entry, FastEntry):
+                result = bench.run_fast(entry, record_dt=0.01 / k)
+            else:
+                result = bench.run_slow(entry)
+        except SimulationError as exc:  # the curve up to the stop, labelled as this case's
+            if exc.partial is not None:
+                self._label(exc.partial, bench, k)
+            raise
+        return self._label(result, bench, k)
+
+    def _label(self, result: BenchResult, bench: GripperBench, k: float) -> BenchResult:
         result.soil = self.soil
-        result.extras.update(getattr(ground, "summary", dict)())
-        result.extras["prepare_s"] = prep
+        result.extras.update(getattr(bench.ground, "summary", dict)())
+        result.extras["prepare_s"] = getattr(bench, "prepare_s", 0.0)
         result.extras["time_compression"] = k
         if self.backend == "dem":
             result.extras["gravity_scaling"] = self.dem.gravity_scaling
-        return bench, result
+        return result
 
+    def simulate(self, progress: bool = False, offset: float = 0.0,
+                 seed: int | None = None) -> tuple[GripperBench, BenchResult]:
+        """Run the case on one footprint (``offset`` along the bed's x, m) of one bed (``seed``,
+        default the first of the ensemble); (the bench in its final state, the result)."""
+        bench, entry = self.prepare(progress, offset, seed)
+        return bench, self.execute(bench, entry)
 
     def closed_form(self) -> BenchResult:
         """The ``bekker`` backend: the load-sinkage curve at the entry's load levels, closed form.

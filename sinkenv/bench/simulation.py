@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -104,6 +105,27 @@ class BenchResult:
             "palm_speed_end_mm_s": 1e3 * self.palm_speed_end,
             "wall_s": self.wall_s, "sim_time_s": self.sim_time_s, **self.extras,
         }
+
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "BenchResult":
+        """The result back from :meth:`as_dict` (a resumed ``sinkenv bench --json`` case):
+        the summary's fields, every other key in ``extras``. The joint-limit checks are not in
+        the summary: nan."""
+        core = ("slope_deg", "entry", "soil", "gravity", "backend", "mount", "peak_load_N",
+                "sinkage_mm", "curve", "palm_speed_end_mm_s", "wall_s", "sim_time_s")
+        c = d["curve"]
+        ci = c.get("sinkage_ci_mm")
+        curve = LoadCurve(load_N=list(c["load_N"]), sinkage_m=[1e-3 * z for z in c["sinkage_mm"]],
+                          ci_m=None if ci is None else [1e-3 * x for x in ci])
+        nan = float("nan")
+        return cls(slope_deg=d["slope_deg"], entry=d["entry"], gravity=d["gravity"],
+                   backend=d["backend"], peak_load_N=d["peak_load_N"],
+                   sinkage_m=1e-3 * d["sinkage_mm"], curve=curve,
+                   palm_speed_end=1e-3 * d["palm_speed_end_mm_s"],
+                   max_limit_violation_rad=nan, max_limit_violation_m=nan,
+                   wall_s=d["wall_s"], sim_time_s=d["sim_time_s"], soil=d["soil"],
+                   mount=d["mount"], extras={k: v for k, v in d.items() if k not in core})
 
 
 class GripperBench:
@@ -270,10 +292,11 @@ class GripperBench:
         z0, self._x0 = self.palm_z, self.palm_x
         curve = LoadCurve()
         t, end = self.data.time, entry.end_time + shift
-        while t < end - 1e-12:
-            t = min(t + record_dt, end)
-            self.advance(s_of_t, t)
-            curve.add(self.data.time, law.push(self.data.time - shift), z0 - self.palm_z)
+        with self._keeping_partial("fast", law, curve, wall):
+            while t < end - 1e-12:
+                t = min(t + record_dt, end)
+                self.advance(s_of_t, t)
+                curve.add(self.data.time, law.push(self.data.time - shift), z0 - self.palm_z)
         return self._result("fast", law, curve, wall)
 
     def run_slow(self, entry: SlowEntry) -> BenchResult:
@@ -287,13 +310,33 @@ class GripperBench:
         z0, self._x0 = self.palm_z, self.palm_x
         curve = LoadCurve()
         curve.add(self.data.time, entry.levels[0], 0.0)
-        for lo, hi in zip(entry.levels[:-1], entry.levels[1:]):
-            t0 = self.data.time
-            self.advance(lambda t, t0=t0, lo=lo, hi=hi: -step(t, t0, lo, t0 + entry.ramp, hi),
-                         t0 + entry.ramp)
-            self.hold_until_settled(-hi, **hold)
-            curve.add(self.data.time, hi, z0 - self.palm_z)
+        with self._keeping_partial("slow", law, curve, wall):
+            for lo, hi in zip(entry.levels[:-1], entry.levels[1:]):
+                t0 = self.data.time
+                self.advance(lambda t, t0=t0, lo=lo, hi=hi: -step(t, t0, lo, t0 + entry.ramp, hi),
+                             t0 + entry.ramp)
+                self.hold_until_settled(-hi, **hold)
+                curve.add(self.data.time, hi, z0 - self.palm_z)
         return self._result("slow", law, curve, wall)
+
+    @contextmanager
+    def _keeping_partial(self, entry: str, law: LoadLaw, curve: LoadCurve, wall: float):
+        """Re-raise a :class:`SimulationError` of the load rise with the curve so far attached
+        (``exc.partial``, a result whose sinkage is the last recorded one): the loads the
+        footprint reached before a blow-up or an edge stay measured. A slope failure has no
+        curve to keep."""
+        try:
+            yield
+        except SlopeFailure:
+            raise
+        except SimulationError as exc:
+            if exc.partial is None and len(curve.load_N) > 1:
+                part = self._result(entry, law, LoadCurve(list(curve.time_s), list(curve.load_N),
+                                                           list(curve.sinkage_m)), wall)
+                part.extras.update(partial=True, stopped=str(exc),
+                                   stopped_at_load_N=curve.load_N[-1])
+                exc.partial = part
+            raise
 
     def _result(self, entry: str, law: LoadLaw, curve: LoadCurve, wall: float) -> BenchResult:
         return BenchResult(

@@ -42,7 +42,7 @@ import numpy as np
 from sinkenv.beds import Bed, BedSpec, prepare_bed
 from sinkenv.errors import SimulationError, SlopeFailure
 from sinkenv.slope_verdict import slope_failure, surface_slump_deg
-from sinkenv.coupling.edges import check_edges, lowest_points
+from sinkenv.coupling.edges import check_edges, floor_pinch, lowest_points
 from sinkenv.coupling.geom_contacts import GeomContacts
 from sinkenv.dem.errors import DEMBlowUpError
 from sinkenv.model import (GripperIndex, ModelError, body_com_velocities, ground_quat,
@@ -233,13 +233,28 @@ class DEMGround:
             try:
                 e.step(1, fext, text)
             except DEMBlowUpError as exc:
-                raise SimulationError(f"DEM bed blew up at t = {data.time:.4f} s: {exc}") from exc
+                raise SimulationError(self._stop_message(exc, gpos, gmat, data.time)) from exc
             self._wrench += wrench
         self._wrench /= self.substeps
         out = data.xfrc_applied
         out[self.bodies, :3] = self._wrench[:, :3] @ R.T
         out[self.bodies, 3:] = self._wrench[:, 3:] @ R.T
         self.n_steps += 1
+
+    def _stop_message(self, exc: DEMBlowUpError, gpos: np.ndarray, gmat: np.ndarray,
+                      t: float) -> str:
+        """Why the bed stopped: the gripper pressing grains onto the sandbox floor (an edge of
+        the box, :func:`~sinkenv.coupling.edges.floor_pinch`) or a blow-up of the bed."""
+        e, k = self.engine, exc.particle
+        if 0 <= k < e.n and exc.overlap_ratio >= e.max_overlap_ratio:
+            z, r = float(e.pos[k, 2]), float(e.radius[k])
+            low = floor_pinch(z, r, self.lowest_points(gpos, gmat))
+            if low is not None:
+                return (f"the gripper pressed grains onto the sandbox floor at t = {t:.4f} s: "
+                        f"a geom's lowest point {1e3 * low:.1f} mm ({low / (2 * r):.1f} grain "
+                        f"diameters) above it, a grain {1e3 * z:.1f} mm above it past the "
+                        f"overlap guard; the bed is too shallow for this load ({exc})")
+        return f"DEM bed blew up at t = {t:.4f} s: {exc}"
 
     def lowest_points(self, gpos: np.ndarray, gmat: np.ndarray) -> np.ndarray:
         """Bed-frame height of each gripper geom's lowest point (:func:`edges.lowest_points`)."""

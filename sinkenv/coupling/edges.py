@@ -99,3 +99,30 @@ def check_edges(worst_depth_ratio: float, lowest: np.ndarray, t: float,
         raise SimulationError(
             f"the {tool} reached the sandbox floor at t = {t:.4f} s ({-1e3 * low:.2f} mm into "
             "it): the bed is too shallow for this load")
+
+
+#: an overlap blow-up is the gripper pressing grains onto the floor when the worst grain's
+#: centre is within this many of its radii of the floor (three diameters: one of the 2 or 3
+#: grains of a force chain between a geom and the floor) ...
+FLOOR_PINCH_GRAIN_RADII = 6.0
+#: ... and a gripper geom's lowest point within this many grain radii (4 diameters) of it.
+#: Both from the campaign's first such stops (35 deg, 99 N: the worst grain 2.3 and 4.0 radii
+#: up, the grain under the fingertip 4.0 and 5.5, the lowest geom 5.6 radii (21.9 mm) above
+#: the floor; docs/validation.md)
+FLOOR_PINCH_GEOM_RADII = 8.0
+
+
+def floor_pinch(grain_z: float, grain_r: float, lowest: np.ndarray) -> float | None:
+    """The lowest geom point's height above the floor (m), if an overlap beyond the engine's
+    guard at a grain of centre height ``grain_z`` and radius ``grain_r`` (bed frame) is the
+    tool pressing grains onto the box floor: the grain within ``FLOOR_PINCH_GRAIN_RADII`` of
+    the floor and a geom (``lowest``: each geom's lowest point, bed frame) within
+    ``FLOOR_PINCH_GEOM_RADII``. Else None: the overlap is the bed's own (a blow-up).
+
+    Not a numerical failure but the box's edge: the grains between the tool and the floor
+    carry the tool's force in a chain only a few grains long, the overlaps of soft grains grow
+    past what the contact law is meant for, and the floor, not the sand, bears the load."""
+    low = float(np.min(lowest)) if np.size(lowest) else np.inf
+    if grain_z <= FLOOR_PINCH_GRAIN_RADII * grain_r and low <= FLOOR_PINCH_GEOM_RADII * grain_r:
+        return low
+    return None
