@@ -62,11 +62,39 @@ def print_ensemble_sizes(pooled: dict, components_sd: float | None, beds=range(3
         print(line)
 
 
+def write_scatter_record(out: Path, table: Path, rows: list[dict], cases: list[dict],
+                         pooled: dict) -> None:
+    """The table's pooled bed scatter as the record of where it was measured (soil, gravity,
+    entries, slopes of the cases pooled, footprints a bed, the code version), which ``sinkenv
+    bench`` uses for a pooled CI on cases inside it (:func:`sinkenv.cli.pooled_ci_record`)."""
+    import time
+    from collections import Counter
+
+    from sinkenv.io import write_json_atomic
+
+    per_bed = Counter((r["slope_deg"], r["entry"], r["seed"]) for r in rows)  # a whole bed's
+    standing = [c for c in cases if not c["failed"] and c["n_beds"] > 1]
+    write_json_atomic(out, {
+        "what": "the scatter of a DEM case's bed means (each the mean of its footprints), as a "
+                "fraction of the case's mean, pooled over a campaign table's cases of 2 or more "
+                "whole beds (sinkenv.campaign_table.pooled_bed_scatter)",
+        "soil": rows[0]["soil"], "gravity": rows[0]["gravity"],
+        "entries": sorted({c["entry"] for c in standing}),
+        "slopes_deg": sorted({c["slope_deg"] for c in standing}),
+        "footprints_per_bed": max(per_bed.values()), **pooled,
+        "table": table.as_posix(), "rows": len(rows),
+        "code_versions": sorted({r["code_version"] for r in rows}),
+        "date": time.strftime("%Y-%m-%d")})
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("table", type=Path)
     ap.add_argument("--sinkage-vs-slope", type=Path, default=None,
                     help="also draw the bench, the DEM and every cheap model here")
+    ap.add_argument("--scatter-json", type=Path, default=None,
+                    help="write the pooled bed scatter here as the record `sinkenv bench` "
+                         "takes its pooled CI from (models/ensemble_scatter.json)")
     a = ap.parse_args(argv)
     rows = read_results(a.table)
     if not rows:
@@ -108,6 +136,9 @@ def main(argv: list[str] | None = None) -> int:
                   f"+-{pooled_ci_percent(3, dict(pooled, sd=bed3)):.1f} % at the same degrees "
                   "of freedom")
         print_ensemble_sizes(pooled, bed3 if comp is not None else None)
+        if a.scatter_json:
+            write_scatter_record(a.scatter_json, a.table, rows, cases, pooled)
+            print(f"wrote {a.scatter_json}")
     standing = [c for c in cases if not c["failed"]]
     slopes = sorted({c["slope_deg"] for c in standing})
     print("\nfast entry against slow, paired by footprint (mean over beds of the bed's mean ratio, "

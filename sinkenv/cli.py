@@ -203,6 +203,8 @@ def _report_bench(args: argparse.Namespace, runs: list, ground: str) -> int:
                 print(f"slope {fields['slope_deg']:g} deg: {exc}", file=sys.stderr)
             save(complete=False)
     print(format_table(results))
+    for line in add_pooled_ci(args, dicts):
+        print(line)
     if args.json:
         save(complete=True)
         print(f"wrote {args.json}")
@@ -211,6 +213,55 @@ def _report_bench(args: argparse.Namespace, runs: list, ground: str) -> int:
         plot_load_sinkage(dicts, args.plot, title=f"{args.entry} entry, {ground}, {args.soil}")
         print(f"wrote {args.plot}")
     return 0
+
+
+#: the pooled bed scatter that ``sinkenv bench`` gives default DEM cases a pooled CI from
+#: (written by ``benchmarks/campaign_plots.py --scatter-json``)
+ENSEMBLE_SCATTER_FILE = "ensemble_scatter.json"
+#: ``sinkenv bench`` options that change how much a case's beds scatter (any of them set: the
+#: campaign's scatter does not apply); the bed seeds do not
+_SCATTER_OPTIONS = tuple(o for o in DEM_ONLY_OPTIONS if o not in ("seeds", "seed")) + (
+    "peak_load", "preload", "rate", "pivot_height_mm", "wrist_stiffness")
+
+
+def pooled_ci_record(path: Path | None = None) -> dict | None:
+    """The campaign's pooled bed scatter (``models/ensemble_scatter.json`` unless ``path``), or
+    None where there is none."""
+    from sinkenv.terramechanics.fitted import models_path
+
+    path = Path(path) if path is not None else models_path(ENSEMBLE_SCATTER_FILE)
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def add_pooled_ci(args: argparse.Namespace, dicts: list[dict]) -> list[str]:
+    """Give each DEM case of ``dicts`` that the campaign's scatter record covers (the default
+    restraint and settings but the bed seeds, its soil and gravity, an entry and a slope of the
+    cases it pooled, its footprints a bed) the CI that scatter gives its number of beds,
+    ``sinkage_ci_pooled_mm`` = ``t_df sd mean / sqrt(B)`` (:func:`~sinkenv.campaign_table.
+    pooled_ci_percent`), beside its own CI over its beds. Returns the lines to print."""
+    from sinkenv.campaign_table import pooled_ci_percent
+
+    rec = pooled_ci_record()
+    if (rec is None or args.backend != "dem" or args.mount != "turret" or args.wrist != "rigid"
+            or any(getattr(args, o, None) is not None for o in _SCATTER_OPTIONS)
+            or (args.soil, str(args.gravity)) != (rec["soil"], rec["gravity"])):
+        return []
+    lines = []
+    for d in dicts:
+        if (d.get("n_beds", 0) < 2 or d.get("footprints_per_bed") != rec["footprints_per_bed"]
+                or d["entry"] not in rec["entries"]
+                or not min(rec["slopes_deg"]) <= d["slope_deg"] <= max(rec["slopes_deg"])):
+            continue
+        pct = pooled_ci_percent(d["n_beds"], rec)
+        d["sinkage_ci_pooled_mm"] = 1e-2 * pct * d["sinkage_mm"]
+        d["ci_pooled"] = {k: rec[k] for k in ("sd", "df", "n_cases", "bartlett_p", "table",
+                                              "rows", "date")}
+        lines.append(f"{d['slope_deg']:g} deg {d['entry']}: {d['sinkage_mm']:.2f} +- "
+                     f"{d['sinkage_ci_pooled_mm']:.2f} mm ({pct:.1f} %) with the campaign's "
+                     f"pooled bed scatter ({100 * rec['sd']:.2f} % on {rec['df']} df, "
+                     f"{rec['n_cases']} cases of {rec['table']}), its own beds' +- "
+                     f"{d.get('sinkage_ci_mm', float('nan')):.2f}")
+    return lines
 
 
 def _cmd_chart(args: argparse.Namespace) -> int:

@@ -23,7 +23,9 @@ def test_the_table_prints_each_case_and_the_pooled_scatter_and_draws_both_figure
     table = tmp_path / "campaign_toyoura_earth.csv"
     write_results(table, [_row(0.0, b, z) for b, z in enumerate([12.0, 13.0, 14.0])]
                   + [_row(25.0, b, z) for b, z in enumerate([26.0, 28.0, 27.0])])
-    assert load_script("benchmarks/campaign_plots.py").main([str(table)]) == 0
+    record = tmp_path / "ensemble_scatter.json"
+    assert load_script("benchmarks/campaign_plots.py").main(
+        [str(table), "--scatter-json", str(record)]) == 0
     out = capsys.readouterr().out
     assert "13.00 +- " in out and "27.00 +- " in out
     # (m_b / m - 1)^2: 2 (1/13)^2 + 2 (1/27)^2 over 4 degrees of freedom
@@ -32,5 +34,10 @@ def test_the_table_prints_each_case_and_the_pooled_scatter_and_draws_both_figure
     # the ensemble sizes: 4 beds with the pooled t (4 degrees of freedom: 2.776) and their own (3.182)
     four = next(ln for ln in out.splitlines() if ln.split()[:1] == ["4"])
     assert four.split()[1:] == [f"{2.776 * sd / 2:.1f}", f"{3.182 * sd / 2:.1f}"]
+    # the record `sinkenv bench` takes its pooled CI from: the same scatter, where it was measured
+    rec = json.loads(record.read_text())
+    assert f"{100 * rec['sd']:.2f}" == f"{sd:.2f}" and rec["df"] == 4 and rec["n_cases"] == 2
+    assert (rec["soil"], rec["gravity"], rec["entries"]) == ("toyoura", "earth", ["slow"])
+    assert rec["slopes_deg"] == [0.0, 25.0] and rec["footprints_per_bed"] == 1
     assert (tmp_path / "campaign_toyoura_earth_slopes.png").is_file()
     assert (tmp_path / "campaign_toyoura_earth_curves.png").is_file()

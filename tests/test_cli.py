@@ -167,3 +167,47 @@ def test_a_first_dem_bench_on_a_terminal_shows_one_bar_per_phase(tmp_path, monke
     assert sum(d.startswith("bed ") for d in descs) == len(DEFAULT_BED_SEEDS)
     assert sum(d.startswith("0 deg, ") for d in descs) == 1
     assert all(b.n == b.total for b in bars), [(b.desc, b.n, b.total) for b in bars]
+
+
+def test_default_dem_cases_get_the_campaigns_pooled_ci_beside_their_own(tmp_path, monkeypatch,
+                                                                       capsys):
+    """Where the campaign's scatter record covers a case (default settings but the seeds, its
+    soil, gravity, entry, slope range and footprints a bed), `sinkenv bench` adds the CI that
+    scatter gives its beds; a setting that changes the scatter gets none (the DEM stood in for)."""
+    import numpy as np
+    from scipy import stats
+
+    import sinkenv.beds as beds
+    import sinkenv.cli as cli
+    from sinkenv.bench import BenchCase
+    from sinkenv.bench.simulation import BenchResult, LoadCurve
+
+    def fake_simulate(self, progress=False, offset=0.0, seed=None):
+        z = 0.012 + 0.001 * (seed or 0) + 0.1 * offset
+        curve = LoadCurve(time_s=[0.0, 1.0], load_N=[5.0, 66.0], sinkage_m=[0.0, z])
+        return None, BenchResult(self.slope_deg, self.entry, self.gravity, "dem", 66.0, z, curve,
+                                 0.0, 0.0, 0.0, 1.0, 1.0)
+
+    monkeypatch.setattr(beds, "cache_path", lambda spec, cache_dir=None: tmp_path / "none.npz")
+    monkeypatch.setattr(beds, "prepare_bed", lambda spec, **kw: beds.Bed(
+        spec, *[np.zeros((1, 3))] * 3, np.full(1, spec.radius), {}))
+    monkeypatch.setattr(BenchCase, "simulate", fake_simulate)
+    rec = {"soil": "toyoura", "gravity": "earth", "entries": ["fast", "slow"],
+           "slopes_deg": [0.0, 35.0], "footprints_per_bed": 3, "sd": 0.05, "df": 20,
+           "n_cases": 10, "bartlett_p": 0.5, "level": 0.95, "table": "t.csv", "rows": 90,
+           "date": "2026-12-22"}
+    monkeypatch.setattr(cli, "pooled_ci_record", lambda path=None: rec)
+    out = tmp_path / "b.json"
+    assert main(["bench", "--quiet", "--json", str(out)]) == 0
+    (case,) = json.loads(out.read_text())["cases"]
+    beds_n = len(DEFAULT_BED_SEEDS)
+    assert case["n_beds"] == beds_n
+    want = stats.t.ppf(0.975, 20) * 0.05 / beds_n ** 0.5 * case["sinkage_mm"]
+    assert case["sinkage_ci_pooled_mm"] == pytest.approx(want)
+    assert case["ci_pooled"]["df"] == 20 and "sinkage_ci_mm" in case  # its own CI kept too
+    assert f"+- {want:.2f} mm" in capsys.readouterr().out
+    # a softer grain scatters otherwise: no pooled CI; nor a soil the record has not measured
+    for extra in (["--young-scale", "0.2"], ["--soil", "regolith"], ["--footprints-mm", "0"]):
+        other = tmp_path / f"{extra[0][2:]}.json"
+        assert main(["bench", "--quiet", "--json", str(other), *extra]) == 0
+        assert "sinkage_ci_pooled_mm" not in json.loads(other.read_text())["cases"][0], extra
