@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The DEM campaign of issue 20, one tranche after another: each (soil, gravity) pair is its
 # own table, benchmarks/results/campaign_<soil>_<gravity>.csv, with both entries, slopes 0 to
-# 40 deg, 3 beds x 3 footprints, curves to 1.5 x the planet's bench peak.
+# 40 deg, the default ensemble of 4 beds x 3 footprints (3 beds until 2026-12-22: the
+# Toyoura/Earth table's fourth bed is added to it), curves to 1.5 x the planet's bench peak.
 #
 # Every tranche resumes (finished rows are kept), so running this again after a stop, on the
 # same code version, picks up where it was. Stop it with kill on its process group.
@@ -13,8 +14,8 @@
 #
 # Cost on 2 cores (2026-12, AMD EPYC) at the load law's default compression x5 (since
 # 2026-12-21): about 10 min a row on a worker (2.5 x the x10 rows', whose tranche took 11.3 h
-# of rows), 162 rows a tranche, so about 14 h a tranche on 2 workers (several sessions: it
-# resumes), plus ~40 min building its 30 beds where they are not cached.
+# of rows), 216 rows a tranche (162 at 3 beds), so about 18 h a tranche on 2 workers (several
+# sessions: it resumes), plus ~50 min building its 40 beds where they are not cached.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
