@@ -15,7 +15,9 @@ the bench's peak. The table's columns and format are :mod:`sinkenv.campaign_tabl
 ``code_version`` is :func:`sinkenv.io.code_version` in the scope that can change the
 case's result (``"dem"`` for the DEM and rigid backends: the package less its cheap models,
 env, plotting and CLI). A sweep refuses to add rows to a table whose rows carry another code
-version (:class:`~sinkenv.campaign_table.MixedVersionsError`): start a new file.
+version (:class:`~sinkenv.campaign_table.MixedVersionsError`): start a new file, or, for a
+change that should not move a result, rerun some of its rows under the new code
+(:func:`recertify`, ``sinkenv recertify``: the same bits, or nothing certified).
 
 The sweep is what calibrates the fast backends: ``sinkenv fit-models --sweep
 sweep.csv`` takes the DEM's 0-degree slow Toyoura case from it (:func:`~sinkenv.campaign_table.bench_case`).
