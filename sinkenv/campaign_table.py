@@ -213,9 +213,9 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
              *certificate_lines(path),
              f"- Wall time: {wall / 3600:.2f} h summed over the rows"
              + (f", finished {stamps[0]} to {stamps[-1]}" if stamps else ""),
-             "- Regenerate or resume (finished rows are kept; a table of another code version is "
-             "refused):", "", f"      {regenerate_command(list(planned or []) + rows, path)}" if rows
-             else "", "",
+             "- Regenerate or resume (finished rows are kept; code of another version is refused "
+             "unless rows rerun under it gave the same bits, `sinkenv recertify`):", "",
+             f"      {regenerate_command(list(planned or []) + rows, path)}" if rows else "", "",
              "## Cases", "",
              "| backend | soil | gravity | entry | slope, deg | peak load, N | rows ok / failed / error | "
              "sinkage at the peak, mean of the ok rows, mm |", "|---|---|---|---|---|---|---|---|"]
