@@ -336,14 +336,10 @@ def rows_to_rerun(rows: list[dict]) -> list[dict]:
 def host_target() -> tuple[str, str]:
     """This machine's CPU (its model name) and the target numba compiles for: what bit-for-bit
     reproduction is tied to."""
-    import platform
+    from sinkenv.io import provenance
 
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as fh:
-            cpu = next((ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")), cpu)
-    except OSError:
-        pass
+    info = provenance()
+    cpu = info["cpu"] or info["machine"]
     target = os.environ.get("NUMBA_CPU_NAME")
     if not target:
         try:
@@ -450,6 +446,7 @@ def recertify(path: Path, keys: list[str] | None = None, rerun_errors: bool = Fa
     if errors:
         gone = path.with_name(path.stem + ".superseded.csv")
         write_results(gone, read_results(gone) + errors)  # kept before the table loses them
-        write_results(path, [r for r in rows if r not in errors])
-    write_datasheet(read_results(path), path, None, git_commit())
+        rows = [r for r in rows if r not in errors]
+        write_results(path, rows)
+    write_datasheet(rows, path, None, git_commit())
     return cert
