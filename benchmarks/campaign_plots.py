@@ -29,7 +29,7 @@ from sinkenv.distilled import peak_load
 from sinkenv.distilled import campaign_cases
 from sinkenv.plots import plot_load_sinkage, plot_sinkage_vs_slope
 from sinkenv.reference import bench_sinkage
-from sinkenv.stats import bed_mean_sd, nested_summary, t_factor
+from sinkenv.stats import bed_mean_sd, nested_summary, predicted_ci, t_factor
 from sinkenv.terramechanics.bekker import BekkerModel
 
 
@@ -46,19 +46,21 @@ def scatter(rows: list[dict], slope: float, entry: str, peak: float = 66.0) -> s
     return f"{s['sd_bed']:.2f} / {s['sd_footprint']:.2f}"
 
 
-def print_ensemble_sizes(pooled: dict, components_sd: float | None, beds=range(3, 9)) -> None:
+def print_ensemble_sizes(pooled: dict, components: dict | None, beds=range(3, 9)) -> None:
     """What ensemble a 95 % CI within 5 % of the mean needs (3 footprints a bed), at the
     table's pooled bed scatter: with the pooled t (the scatter taken as the method's, known
     from the table) and with the case's own t (B - 1 degrees of freedom, what a case's CI
-    over its own beds comes to on average), and at the variance components' bed scatter."""
+    over its own beds comes to on average), and from the variance components
+    (:func:`sinkenv.stats.predicted_ci`)."""
     print("beds (3 footprints each) and the 95 % CI they give, % of the mean:")
     print(f"{'beds':>4} {'pooled t':>9} {'own t':>7}" + (f" {'components, own t':>18}"
-                                                         if components_sd is not None else ""))
+                                                         if components is not None else ""))
     for b in beds:
         own = 100 * t_factor(b) * pooled["sd"] / b ** 0.5
         line = f"{b:4d} {pooled_ci_percent(b, pooled):9.1f} {own:7.1f}"
-        if components_sd is not None:
-            line += f" {100 * t_factor(b) * components_sd / b ** 0.5:18.1f}"
+        if components is not None:
+            pred = predicted_ci(components["sd_bed"], components["sd_footprint"], b, 3)
+            line += f" {100 * pred:18.1f}"
         print(line)
 
 
@@ -135,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
                   f"to scatter by {100 * bed3:.1f} %, a 3-bed CI of "
                   f"+-{pooled_ci_percent(3, dict(pooled, sd=bed3)):.1f} % at the same degrees "
                   "of freedom")
-        print_ensemble_sizes(pooled, bed3 if comp is not None else None)
+        print_ensemble_sizes(pooled, comp)
         if a.scatter_json:
             write_scatter_record(a.scatter_json, a.table, rows, cases, pooled)
             print(f"wrote {a.scatter_json}")
