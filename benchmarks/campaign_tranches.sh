@@ -11,6 +11,9 @@
 #   bash benchmarks/campaign_tranches.sh regolith:moon   # one (or several) of them
 #   PRIORITY="15,35:slow 25,35:fast" bash benchmarks/campaign_tranches.sh toyoura:earth
 #       # those slopes and entries first (into the same table), then the rest of the tranche
+#   SEEDS=0,1 bash benchmarks/campaign_tranches.sh regolith:earth
+#       # the first two beds of every case only (a coarser table sooner; run it again
+#       # without SEEDS later and the other beds' rows join the same table)
 #
 # Cost on 2 cores (2026-12, AMD EPYC) at the load law's default compression x5 (since
 # 2026-12-21): about 10 min a row on a worker (2.5 x the x10 rows', whose tranche took 11.3 h
@@ -38,7 +41,7 @@ for tranche in "${tranches[@]}"; do
     gravity=${tranche##*:}
     version=$(python -c "from sinkenv.io import code_version; print(code_version('dem'))")
     echo "== $(date -u +%FT%TZ) tranche $soil / $gravity, code version $version"
-    grid=(--soils "$soil" --gravities "$gravity" --seeds 0,1,2,3 --footprints-mm=-30,0,30
+    grid=(--soils "$soil" --gravities "$gravity" --seeds "${SEEDS:-0,1,2,3}" --footprints-mm=-30,0,30
           --peak-factor 1.5 --workers "${WORKERS:-2}"
           --out "benchmarks/results/campaign_${soil}_${gravity}.csv")
     for first in ${PRIORITY:-}; do
