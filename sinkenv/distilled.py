@@ -35,7 +35,9 @@ is the measured one, recorded with the fitted model):
   also keeps the sinkage positive). A smoother with four numbers a load across the slopes.
 
 Uncertainty: the stated half-width (95 %) at a point is ``hypot(ci, e z)``: ``ci`` the
-campaign ensemble's own CI there (interpolated like the mean), ``e`` the model's relative
+campaign ensemble's CI there (interpolated like the mean; its bed scatter pooled over the
+sheet's slopes, :func:`pooled_ci`, so that a case of 2 or 3 beds is not given t = 12.7 or
+4.3), ``e`` the model's relative
 interpolation error, measured at fit time by leaving out each interior slope of the data it
 is given (a 95 % quantile of the relative misses). Outside the campaign's domain the model
 warns within 10 % of a bound and refuses beyond, naming the bound.
@@ -90,7 +92,9 @@ class EnsembleCurve:
 
     ``f_star`` load / the planet's bench peak; ``mean_mm`` and ``ci_mm`` (95 % half-width over
     beds; nan with one bed) at each; ``failed``: every bed of the case was a slope failure
-    (``mean_mm`` then empty)."""
+    (``mean_mm`` then empty). ``sd_mm`` and ``beds_at``: the bed means' standard deviation
+    (nan with one bed) and how many beds reached each load (where a campaign's rows give them;
+    the sheet pools the scatter of its slopes from them, :func:`pooled_ci`)."""
 
     soil: str
     gravity: float
@@ -101,6 +105,8 @@ class EnsembleCurve:
     ci_mm: list[float]
     n_beds: int
     failed: bool = False
+    sd_mm: list[float] = field(default_factory=list)
+    beds_at: list[int] = field(default_factory=list)
 
 
 def pool_adjacent_violators(y: Sequence[float]) -> np.ndarray:
@@ -168,15 +174,60 @@ def ensemble_curves(rows: Iterable[dict], n_load: int = N_LOAD) -> list[Ensemble
         lo = max(f[0] for f, _, _ in curves)
         hi = min(f[-1] for f, _, _ in finished)
         grid = np.linspace(lo, hi, n_load)
-        mean, ci = [], []
+        mean, ci, sd, count = [], [], [], []
         for x in grid:
             bed_means = [np.mean([np.interp(x, f, z) for f, z, _ in fps if f[-1] >= x - 1e-12])
                          for fps in beds.values() if any(f[-1] >= x - 1e-12 for f, _, _ in fps)]
             m, c = mean_ci(bed_means)
             mean.append(m)
             ci.append(c)
-        out.append(EnsembleCurve(soil, g, entry, slope, grid.tolist(), mean, ci, len(beds)))
+            sd.append(float(np.std(bed_means, ddof=1)) if len(bed_means) > 1 else math.nan)
+            count.append(len(bed_means))
+        out.append(EnsembleCurve(soil, g, entry, slope, grid.tolist(), mean, ci, len(beds),
+                                 sd_mm=sd, beds_at=count))
     return out
+
+
+def pooled_ci(curves: Sequence[EnsembleCurve], f: np.ndarray,
+              means: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The 95 % half-widths of the ``means`` (one row per curve of ``curves``, on the ``F*``
+    grid ``f``) from the bed scatter pooled over the curves (one sheet's slopes), with the
+    degrees of freedom at each load; None where fewer than two curves have two beds.
+
+    A case's own CI over 3 beds has 2 degrees of freedom (t = 4.30; 12.7 over 2 beds). The
+    campaign's bed means scatter by the same fraction of their case's mean at every slope
+    (Bartlett's test over the Toyoura/Earth x5 cases at the bench peak: p = 0.8,
+    docs/validation.md "Scatter"), so at each load the cases' relative variances pool, weighted
+    by their degrees of freedom, ``s^2 = sum (B_i - 1) (sd_i / m_i)^2 / sum (B_i - 1)``, and a
+    case of B beds has the half-width ``t_df s m / sqrt(B)`` (the statistic of
+    :func:`sinkenv.campaign_table.pooled_ci_percent`, here at every load). Where fewer than 2
+    degrees of freedom pool (near the preload, where the sinkage is zero) the half-width is nan."""
+    from scipy import stats as st
+
+    usable = [c for c in curves if c.sd_mm and c.n_beds > 1]
+    if len(usable) < 2:
+        return None
+    out = np.full(means.shape, math.nan)
+    dfs = np.zeros(len(f), dtype=int)
+
+    def beds_at(c: EnsembleCurve, x: float) -> int:  # the beds that reached load x
+        return int(np.interp(x, c.f_star, c.beds_at)) if c.beds_at else c.n_beds
+
+    for k, x in enumerate(f):
+        var = df = 0.0
+        for c in usable:
+            z = float(np.interp(x, c.f_star, c.mean_mm))
+            n = beds_at(c, x)
+            if n > 1 and z > 1e-9:
+                var += (n - 1) * (float(np.interp(x, c.f_star, np.nan_to_num(c.sd_mm))) / z) ** 2
+                df += n - 1
+        dfs[k] = int(df)
+        if df < 2:
+            continue
+        t_sd = float(st.t.ppf(0.975, df)) * math.sqrt(var / df)
+        for i, c in enumerate(curves):
+            out[i, k] = t_sd * means[i, k] / math.sqrt(max(beds_at(c, x), 1))
+    return out, dfs
 
 
 # ---------------------------------------------------------------------------------------------
@@ -192,6 +243,9 @@ class _Sheet:
     ci_mm: list[list[float]]     # [slope][f*]
     fail_from_deg: float | None  # slope failure from here on (None: never in the campaign)
     campaign_slopes: list[float]
+    #: degrees of freedom of the pooled bed scatter ``ci_mm`` is from, at the bench peak
+    #: (:func:`pooled_ci`); None: each campaign case's own CI over its beds
+    ci_pooled_df: int | None = None
 
 
 def _cell(grid: list[float], x: float) -> tuple[int, float]:
@@ -540,11 +594,16 @@ def _sheet(curves: list[EnsembleCurve], model_class: str) -> _Sheet:
     else:
         raise ValueError(f"model_class must be one of {MODEL_CLASSES}, got {model_class!r}")
     table = np.array([pool_adjacent_violators(row) for row in table])  # monotone in load
+    pooled = pooled_ci(standing, f, means)
+    pooled_df = None
+    if pooled is not None:  # the slopes' pooled bed scatter, the cases' own CI where none pools
+        cis = np.where(np.isfinite(pooled[0]), pooled[0], cis)
+        pooled_df = int(pooled[1][int(np.argmin(np.abs(f - 1.0)))])
     ci = np.clip(_across_slopes(slopes, cis, s_grid), 0.0, None)
     above = [s for s in failed if s > slopes[-1]]
     fail_from = 0.5 * (slopes[-1] + above[0]) if above else None
     return _Sheet(s_grid.tolist(), f.tolist(), table.tolist(), ci.tolist(), fail_from,
-                  slopes.tolist())
+                  slopes.tolist(), pooled_df)
 
 
 def _key(soil: str, entry: str, g: float) -> str:

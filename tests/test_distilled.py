@@ -257,6 +257,44 @@ def _table_row(soil, slope, seed, x, loads, z, version, **extra):
     return row
 
 
+def test_the_band_pools_the_bed_scatter_of_the_sheets_slopes(tmp_path):
+    # three beds a slope give each case's own CI t(2) = 4.30; pooled over the sheet's 8 slopes
+    # the bed means' relative scatter has 16 degrees of freedom: t(16) s m / sqrt(3), where
+    # s^2 is the mean of the cases' relative bed-mean variances (equal bed counts)
+    from scipy import stats as st
+
+    from sinkenv.campaign_table import read_results
+
+    rows = read_results(_sweep_csv(tmp_path / "campaign.csv"))
+    curves = ensemble_curves(rows)
+    model = fit(curves, "table")
+    sheet = model.sheets["toyoura|slow|9.81"]
+    assert sheet.ci_pooled_df == 16
+    rel_var, means = [], {}
+    for slope in range(0, 40, 5):
+        beds = [np.mean([float(r["sinkage_mm"]) for r in rows  # the rows end at 99 N
+                         if float(r["slope_deg"]) == slope and r["seed"] == str(b)])
+                for b in range(3)]
+        rel_var.append(np.var(beds, ddof=1) / np.mean(beds) ** 2)
+        means[slope] = np.mean(beds)
+    t_s = st.t.ppf(0.975, 16) * np.sqrt(np.mean(rel_var))
+    for slope, m in means.items():
+        i = sheet.slopes.index(float(slope))
+        assert sheet.f_star[-1] == pytest.approx(99.0 / 66.0)
+        assert sheet.ci_mm[i][-1] == pytest.approx(t_s * m / np.sqrt(3), rel=1e-9)
+        own = next(c for c in curves if c.slope_deg == slope).ci_mm[-1]
+        assert own == pytest.approx(st.t.ppf(0.975, 2) / np.sqrt(3) * np.sqrt(
+            rel_var[slope // 5]) * m, rel=1e-9)  # the case's own CI: the same scatter, t(2)
+
+
+def test_a_campaign_of_one_bed_a_case_keeps_no_band_of_its_beds():
+    one_bed = [EnsembleCurve("toyoura", 9.81, "slow", float(s), [F0, 1.0], [0.0, 10.0 + s],
+                             [math.nan, math.nan], 1, sd_mm=[math.nan] * 2, beds_at=[1, 1])
+               for s in range(0, 40, 5)]
+    sheet = fit(one_bed, "table", relative_error=0.1).sheets["toyoura|slow|9.81"]
+    assert sheet.ci_pooled_df is None and np.all(np.asarray(sheet.ci_mm) == 0.0)
+
+
 def test_distill_fits_a_campaign_table_and_the_backend_answers_from_it(tmp_path, capsys):
     from sinkenv.backends import DistilledFootstep
     from sinkenv.cli import main
