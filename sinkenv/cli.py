@@ -261,7 +261,25 @@ def add_pooled_ci(args: argparse.Namespace, dicts: list[dict]) -> list[str]:
                      f"pooled bed scatter ({100 * rec['sd']:.2f} % on {rec['df']} df, "
                      f"{rec['n_cases']} cases of {rec['table']}), its own beds' +- "
                      f"{d.get('sinkage_ci_mm', float('nan')):.2f}")
-    return lines
+    return lines + ([stale] if lines and (stale := _stale_scatter_note(rec)) else [])
+
+
+def _stale_scatter_note(rec: dict, root: Path | None = None) -> str | None:
+    """A line saying that the scatter record was written from fewer rows than its campaign
+    table (under ``root``, this checkout by default) holds now, with the command that rewrites
+    it; None where it is current or the table is not there (an installed package)."""
+    from sinkenv.campaign_table import read_results
+
+    root = Path(__file__).resolve().parent.parent if root is None else root
+    table = root / rec.get("table", "")
+    if not rec.get("table") or not table.is_file():
+        return None
+    now = len(read_results(table))
+    if now <= rec.get("rows", 0):
+        return None
+    return (f"(the pooled scatter is of {rec['rows']} rows of {rec['table']}, which holds {now} "
+            f"now: rewrite it with `python benchmarks/campaign_plots.py {rec['table']} "
+            "--scatter-json models/ensemble_scatter.json`)")
 
 
 def _cmd_chart(args: argparse.Namespace) -> int:

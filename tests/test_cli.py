@@ -211,3 +211,17 @@ def test_default_dem_cases_get_the_campaigns_pooled_ci_beside_their_own(tmp_path
         other = tmp_path / f"{extra[0][2:]}.json"
         assert main(["bench", "--quiet", "--json", str(other), *extra]) == 0
         assert "sinkage_ci_pooled_mm" not in json.loads(other.read_text())["cases"][0], extra
+
+
+def test_bench_says_when_the_pooled_scatter_is_of_fewer_rows_than_its_table(tmp_path):
+    from sinkenv.campaign_table import COLUMNS, write_results
+    from sinkenv.cli import _stale_scatter_note
+
+    rows = [dict(dict.fromkeys(COLUMNS, ""), key=f"dem|toyoura|earth|0|slow|4|{s}|x0|peak1.5",
+                 status="ok", finished_at="2026-12-22T12:00:00", code_version="v1")
+            for s in range(3)]
+    write_results(tmp_path / "t.csv", rows)
+    note = _stale_scatter_note({"table": "t.csv", "rows": 2}, root=tmp_path)
+    assert "of 2 rows of t.csv, which holds 3 now" in note and "--scatter-json" in note
+    assert _stale_scatter_note({"table": "t.csv", "rows": 3}, root=tmp_path) is None
+    assert _stale_scatter_note({"table": "gone.csv", "rows": 3}, root=tmp_path) is None
