@@ -53,6 +53,53 @@ def _complete(row: dict) -> bool:
             and row["status"] in STATUSES and len(row["finished_at"]) == 19)
 
 
+#: a row that :func:`sinkenv.sweep.run_case` refused because the bed it would stand on here
+#: is another realization than the table's (never a status of a table's row: the sweep keeps
+#: such rows in :func:`other_beds_path`)
+OTHER_BED = "other_bed"
+
+
+def bed_of(row: dict) -> tuple:
+    """The bed a row stands on: (backend, soil, gravity, slope, grain radius, seed). Every
+    footprint and entry of a case shares it."""
+    return (row["backend"], row["soil"], row["gravity"], float(row["slope_deg"]),
+            float(row["radius_mm"]), int(row["seed"]))
+
+
+def bed_fingerprints(rows: list[dict]) -> dict[tuple, str]:
+    """Each bed's fingerprint in a table: the ``packing_bulk`` of its earliest row that has
+    one (the exact repr the CSV keeps).
+
+    A bed is a chaotic history of its seed: another CPU target (numba compiles for the host:
+    AVX-512 on one machine, AVX2 on another), another numba or another libm gives another
+    bed for the same seed and code. Footprints and entries of one case are means and pairs
+    over *one* bed, so a row on another realization must not join them; its bed's packing,
+    the same float to the last bit for every row of one realization, tells the two apart."""
+    out: dict[tuple, tuple[str, str]] = {}
+    for r in rows:
+        pack = r.get("packing_bulk") or ""
+        if not pack:
+            continue
+        b = bed_of(r)
+        if b not in out or r["finished_at"] < out[b][1]:
+            out[b] = (pack, r["finished_at"])
+    return {b: v[0] for b, v in out.items()}
+
+
+def rows_on_other_beds(rows: list[dict]) -> list[dict]:
+    """The rows whose bed's packing differs from their bed's fingerprint
+    (:func:`bed_fingerprints`): footprints of another realization of the same seed."""
+    prints = bed_fingerprints(rows)
+    return [r for r in rows if r.get("packing_bulk") and r["packing_bulk"] != prints[bed_of(r)]]
+
+
+def other_beds_path(path: Path) -> Path:
+    """``<stem>.other_beds.csv``: rows a sweep ran on another realization of a table's bed
+    (:data:`OTHER_BED`), kept beside the table and out of it."""
+    path = Path(path)
+    return path.with_name(path.stem + ".other_beds.csv")
+
+
 def certificates_path(path: Path) -> Path:
     """Where the version certificates of the results table ``path`` live: beside it,
     ``<stem>.versions.json`` (:func:`sinkenv.sweep.recertify` writes them)."""
@@ -250,7 +297,26 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
 
     lines += [f"- `{r['key']}`: {r.get('message') or ''}{kept(r)}"
               for r in status["error"]] or ["None."]
+    in_table = {r["key"] for r in rows}  # a case since run where its bed is the table's is done
+    elsewhere = [r for r in read_other_beds(other_beds_path(path)) if r["key"] not in in_table]
+    if elsewhere:
+        lines += ["", "## Cases to run on another machine", "",
+                  f"Their beds, built where they were last tried, were other realizations of "
+                  f"their seeds than the table's rows on them (`{other_beds_path(path).name}`, "
+                  "`sinkenv.campaign_table.bed_fingerprints`): a sweep on the machine kind the "
+                  "table's rows came from runs them.", ""]
+        lines += [f"- `{r['key']}` ({r['finished_at']}): {r.get('message') or ''}"
+                  for r in elsewhere]
     return "\n".join(lines) + "\n"
+
+
+def read_other_beds(path: Path) -> list[dict]:
+    """The rows of an other-beds file (:func:`other_beds_path`; status :data:`OTHER_BED`,
+    which :func:`read_results` does not take as a table's)."""
+    if not path.is_file():
+        return []
+    with path.open(newline="") as fh:
+        return [r for r in csv.DictReader(fh) if r.get("status") == OTHER_BED]
 
 
 def _plan_phrase(rows: list[dict], planned: list[dict] | None) -> str:

@@ -19,6 +19,15 @@ version (:class:`~sinkenv.campaign_table.MixedVersionsError`): start a new file,
 change that should not move a result, rerun some of its rows under the new code
 (:func:`recertify`, ``sinkenv recertify``: the same bits, or nothing certified).
 
+A table's bed is one realization. A bed is a chaotic history of its seed, so another CPU
+target (numba compiles for the host: AVX-512 on one machine, AVX2 on the next), numba or libm
+builds another bed from the same seed and code; footprints and entries of a case are means and
+pairs over one bed, so a sweep sends each case the packing of its bed's rows in the table
+(:func:`~sinkenv.campaign_table.bed_fingerprints`), and a worker whose bed differs runs nothing
+on it: the row (status :data:`~sinkenv.campaign_table.OTHER_BED`) is kept in
+``<stem>.other_beds.csv``, out of the table, for a sweep on the machine kind the table's rows
+came from.
+
 The sweep is what calibrates the fast backends: ``sinkenv fit-models --sweep
 sweep.csv`` takes the DEM's 0-degree slow Toyoura case from it (:func:`~sinkenv.campaign_table.bench_case`).
 """
@@ -34,8 +43,10 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from sinkenv.campaign_table import (COLUMNS, check_one_version, peak_factor_of, read_results,
-                                    runout_from_message, write_datasheet, write_results)
+from sinkenv.campaign_table import (COLUMNS, OTHER_BED, bed_fingerprints, bed_of,
+                                    check_one_version, other_beds_path, peak_factor_of,
+                                    read_other_beds, read_results, runout_from_message,
+                                    write_datasheet, write_results)
 from sinkenv.io import code_version, git_commit
 
 
@@ -135,8 +146,33 @@ def _measured(row: dict, r) -> None:
                                "sinkage_mm": [1e3 * z for z in r.curve.sinkage_m]})
 
 
-def run_case(case: SweepCase) -> dict:
-    """Run one case; never raises: the outcome is a row."""
+def _other_bed(bc, case: SweepCase, packing: str) -> str | None:
+    """Why the bed ``bc`` stands on here is not the table's bed of packing ``packing`` (its
+    fingerprint, :func:`~sinkenv.campaign_table.bed_fingerprints`), or None where it is. The
+    bed is prepared (or loaded from the cache) as the run would; a bed that cannot be built
+    here, or fails its slope here, is another bed too (the table's stood)."""
+    from sinkenv.beds import prepare_bed
+
+    cpu, target = host_target()
+    where = f"on this machine ({cpu}, numba target {target})"
+    try:
+        bed = prepare_bed(bc.dem.bed_spec(bc.soil, bc.slope_deg, bc.gravity, case.seed))
+    except Exception as exc:  # noqa: BLE001  (the table's bed was built and stood)
+        return (f"bed {case.seed} at {case.slope_deg:g} deg {where} did not give the table's "
+                f"bed (packing {packing}): {type(exc).__name__}: {exc}")
+    got = _num(bed.info.get("packing_bulk"))
+    if got == packing:
+        return None
+    return (f"bed {case.seed} at {case.slope_deg:g} deg {where} has packing {got or 'none'}, "
+            f"the table's rows on it {packing}: another realization of the seed (another CPU "
+            "target, numba or libm); run this case where the table's rows on the bed were run")
+
+
+def run_case(case: SweepCase, bed_packing: str | None = None) -> dict:
+    """Run one case; never raises: the outcome is a row. ``bed_packing``: the fingerprint of
+    the case's bed in the table (:func:`~sinkenv.campaign_table.bed_fingerprints`); a bed of
+    another packing here is not run on but returned as a row of status
+    :data:`~sinkenv.campaign_table.OTHER_BED`, for the sweep to keep out of the table."""
     from dataclasses import replace
 
     from sinkenv.bench import BenchCase, DEMSettings
@@ -161,6 +197,13 @@ def run_case(case: SweepCase) -> dict:
         bc = BenchCase(slope_deg=case.slope_deg, entry=case.entry, gravity=case.gravity,
                        backend=case.backend, soil=case.soil, dem=dem, peak_load=peak)
         row["peak_load_N"] = repr(float(bc.peak_N))
+        if bed_packing and case.backend == "dem":
+            why = _other_bed(bc, case, bed_packing)
+            if why is not None:
+                row["status"], row["message"] = OTHER_BED, why
+                row["wall_s"] = repr(time.perf_counter() - t0)
+                row["finished_at"] = time.strftime("%Y-%m-%dT%H:%M:%S")
+                return row
         r = bc.run()
         row["sinkage_mm"] = repr(1e3 * r.sinkage_m)
         _measured(row, r)
@@ -203,8 +246,10 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
         return rows
     started_here = _start_ray(address, workers)
     remote = ray.remote(num_cpus=1)(run_case)
-    pending = {remote.remote(c): c for c in spread_beds(todo)}
+    prints = bed_fingerprints(rows)
+    pending = {remote.remote(c, prints.get(_bed_of_case(c))): c for c in spread_beds(todo)}
     finished = 0
+    diverted = []
     try:
         with tqdm(total=len(cases), initial=len(cases) - len(todo), desc="sweep", unit="case",
                   disable=not progress) as bar:
@@ -219,9 +264,8 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
                                    message=f"worker: {type(exc).__name__}: {exc}",
                                    finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"))
                     check_row_version(row, expected[case.scope], path, len(rows))
-                    rows.append(row)
-                    write_results(path, rows)
-                    write_datasheet(rows, path, plan, commit)
+                    if not file_row(row, rows, path, plan, commit):
+                        diverted.append(row)
                     finished += 1
                     bar.update(1)
                 if stop_after is not None and finished >= stop_after:
@@ -231,7 +275,48 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
             ray.cancel(ref, force=True)
         if started_here:
             ray.shutdown()
+    if diverted:
+        import sys
+
+        print(f"{len(diverted)} cases not run here: their beds on this machine are other "
+              f"realizations than the table's (kept in {other_beds_path(path)}; run them on "
+              "the machine kind "
+              f"the table's rows came from): {', '.join(r['key'] for r in diverted)}",
+              file=sys.stderr)
     return rows
+
+
+def file_row(row: dict, rows: list[dict], path: Path, plan: list[dict] | None,
+             commit: str) -> bool:
+    """Add a finished ``row`` to the table ``rows`` at ``path`` (rewritten atomically, with
+    its datasheet) and return True; or, for a row refused on another realization of its bed
+    (:data:`~sinkenv.campaign_table.OTHER_BED`), keep it in the side file
+    (:func:`~sinkenv.campaign_table.other_beds_path`, the case's latest refusal) and return
+    False: the table never holds footprints of two realizations of one bed. A row whose bed
+    had no rows when its task was sent (so it ran unchecked) is checked here, against the
+    rows filed since (two machines of a cluster may have built the bed)."""
+    known = bed_fingerprints(rows).get(bed_of(row)) if row.get("packing_bulk") else None
+    if row["status"] != OTHER_BED and known is not None and known != row["packing_bulk"]:
+        row = dict(row, status=OTHER_BED,
+                   message=f"ran on a bed of packing {row['packing_bulk']} (worker "
+                           f"{row.get('worker') or '?'}), "
+                           f"where the table's rows on the bed have {known}: another "
+                           "realization of the seed, run where the table's were")
+    if row["status"] == OTHER_BED:
+        side = other_beds_path(path)
+        write_results(side, [r for r in read_other_beds(side) if r["key"] != row["key"]]
+                      + [row])
+        return False
+    rows.append(row)
+    write_results(path, rows)
+    write_datasheet(rows, path, plan, commit)
+    return True
+
+
+def _bed_of_case(case: SweepCase) -> tuple:
+    """:func:`~sinkenv.campaign_table.bed_of` of a case not yet run."""
+    return bed_of({"backend": case.backend, "soil": case.soil, "gravity": case.gravity,
+                   "slope_deg": case.slope_deg, "radius_mm": case.radius_mm, "seed": case.seed})
 
 
 def _ray():
@@ -415,14 +500,21 @@ def recertify(path: Path, keys: list[str] | None = None, rerun_errors: bool = Fa
 
     started_here = _start_ray(address, workers)
     remote = ray.remote(num_cpus=1)(run_case)
+    prints = bed_fingerprints(rows)
     try:
-        refs = [remote.remote(case_of_row(r)) for r in chosen]
+        # each rerun first checks that its bed here is the table's (quick: no footstep)
+        refs = [remote.remote(case_of_row(r), prints.get(bed_of(r))) for r in chosen]
         reruns = []
         for ref in tqdm(refs, desc="recertify", unit="case", disable=not progress):
             reruns.append(ray.get(ref))
     finally:
         if started_here:
             ray.shutdown()
+    elsewhere = [n for n in reruns if n["status"] == OTHER_BED]
+    if elsewhere:
+        raise ValueError(f"this machine builds other beds than the table's, so nothing can be "
+                         f"certified here (recertify on the machine kind the rows came from):\n"
+                         + "\n".join(f"  {n['key']}: {n['message']}" for n in elsewhere))
     side = path.with_name(path.stem + ".reruns.csv")
     write_results(side, read_results(side) + reruns)
 

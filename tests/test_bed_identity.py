@@ -1,0 +1,108 @@
+"""A table's bed is one realization: a row on another realization of the same seed (another
+CPU target, numba or libm) is kept beside the table, never in it."""
+
+from __future__ import annotations
+
+import pytest
+
+from sinkenv.campaign_table import (COLUMNS, OTHER_BED, bed_fingerprints, other_beds_path,
+                                    read_results, rows_on_other_beds, write_results)
+from sinkenv.sweep import file_row, grid, run_case
+
+
+@pytest.fixture(autouse=True)
+def numba_threads():
+    """run_case pins numba to one thread (a Ray worker's); give the suite its threads back."""
+    import numba
+
+    n = numba.get_num_threads()
+    yield
+    numba.set_num_threads(n)
+
+
+def _row(seed=2, slope=30.0, x=0.0, entry="slow", packing="0.53", at="2026-12-22T04:00:00",
+         status="ok"):
+    key = f"dem|toyoura|earth|{slope:g}|{entry}|4|{seed}|x{x:g}|peak1.5"
+    return dict(dict.fromkeys(COLUMNS, ""), key=key, backend="dem", slope_deg=repr(slope),
+                entry=entry, soil="toyoura", gravity="earth", radius_mm="4.0", seed=str(seed),
+                footprint_mm=repr(x), status=status, packing_bulk=packing, finished_at=at,
+                code_version="v1")
+
+
+def test_a_beds_fingerprint_is_its_earliest_rows_packing_and_later_others_are_flagged():
+    rows = [_row(x=-30.0, packing="0.5323", at="2026-12-22T04:44:41"),
+            _row(x=0.0, entry="fast", packing="0.5323", at="2026-12-22T04:59:45"),
+            _row(x=30.0, packing="0.5320", at="2026-12-22T12:25:31"),  # built elsewhere
+            _row(seed=3, x=30.0, packing="", status="error"),  # no bed: nothing to compare
+            _row(seed=1, packing="0.5302")]
+    prints = bed_fingerprints(rows)
+    assert prints[("dem", "toyoura", "earth", 30.0, 4.0, 2)] == "0.5323"
+    assert [r["key"] for r in rows_on_other_beds(rows)] == ["dem|toyoura|earth|30|slow|4|2|x30|peak1.5"]
+
+
+def test_a_bed_of_another_packing_is_not_run_on(monkeypatch):
+    import sinkenv.beds as beds
+    from sinkenv.bench import BenchCase
+
+    class Bed:
+        info = {"packing_bulk": 0.5320272268}
+
+    monkeypatch.setattr(beds, "prepare_bed", lambda spec, cache_dir=None: Bed())
+
+    def must_not_run(self, progress=False):
+        raise AssertionError("ran on another bed")
+
+    monkeypatch.setattr(BenchCase, "run", must_not_run)
+    (case,) = grid("dem", [30.0], ["slow"], ["toyoura"], ["earth"], [4.0], [2], [30.0], 1.5)
+    row = run_case(case, bed_packing="0.5323302136290151")
+    assert row["status"] == OTHER_BED
+    assert "0.5320272268" in row["message"] and "0.5323302136290151" in row["message"]
+    assert "numba target" in row["message"]
+    # the same packing: the case runs (here: the patched run says so)
+    row = run_case(case, bed_packing="0.5320272268")
+    assert row["status"] == "error" and "ran on another bed" in row["message"]
+
+
+def test_a_bed_that_cannot_be_built_here_is_another_bed(monkeypatch):
+    import sinkenv.beds as beds
+
+    def blows_up(spec, cache_dir=None):
+        raise RuntimeError("DEM blow-up at step 16207")
+
+    monkeypatch.setattr(beds, "prepare_bed", blows_up)
+    (case,) = grid("dem", [30.0], ["slow"], ["toyoura"], ["earth"], [4.0], [3], [30.0], 1.5)
+    row = run_case(case, bed_packing="0.5299953861585791")
+    assert row["status"] == OTHER_BED and "DEM blow-up at step 16207" in row["message"]
+
+
+def test_rows_of_another_realization_are_kept_beside_the_table(tmp_path):
+    path = tmp_path / "campaign.csv"
+    rows = [_row(x=-30.0, packing="0.5323")]
+    write_results(path, rows)
+    refused = dict(_row(x=30.0, packing="0.5320"), status=OTHER_BED, message="another bed")
+    assert not file_row(refused, rows, path, None, "c0")
+    # a row that ran unchecked (its bed new when it was sent) is checked against the table
+    late = _row(x=0.0, packing="0.5320", at="2026-12-22T12:30:00")
+    assert not file_row(late, rows, path, None, "c0")
+    assert [r["key"] for r in read_results(path)] == [rows[0]["key"]]
+    side = other_beds_path(path).read_text()
+    assert "x30|peak1.5" in side and "x0|peak1.5" in side and "0.5323" in side
+    # a refusal of the same case again replaces the first; a row of the bed joins the table
+    assert not file_row(dict(refused, message="again"), rows, path, None, "c0")
+    assert other_beds_path(path).read_text().count("x30|peak1.5") == 1
+    assert file_row(_row(x=0.0, entry="fast", packing="0.5323"), rows, path, None, "c0")
+    assert len(read_results(path)) == 2
+
+
+def test_the_datasheet_lists_the_cases_waiting_for_the_tables_machine_until_they_are_run(tmp_path):
+    from sinkenv.campaign_table import datasheet
+
+    path = tmp_path / "campaign.csv"
+    rows = [_row(x=-30.0, packing="0.5323")]
+    write_results(path, rows)
+    file_row(dict(_row(x=30.0, packing="0.5320"), status=OTHER_BED, message="another bed"),
+             rows, path, None, "c0")
+    sheet = datasheet(rows, path)
+    assert "## Cases to run on another machine" in sheet and "x30|peak1.5" in sheet
+    rows.append(_row(x=30.0, packing="0.5323", at="2026-12-23T01:00:00"))  # run where it belongs
+    assert "## Cases to run on another machine" not in datasheet(rows, path)
