@@ -36,6 +36,24 @@ if [ "$here" != "$PWD/sinkenv" ]; then
     exit 1
 fi
 
+# One compile target for every machine kind. numba compiles the DEM kernels for the host CPU
+# (fastmath contraction and reassociation: AVX-512 on one machine, AVX2 on the next give other
+# bits), and numpy and OpenBLAS pick kernels by CPU too, so a bed built from one seed on two
+# machine kinds is two beds; the sweep then refuses to extend a table's bed on the other kind
+# (<table>.other_beds.csv). Pinned to x86-64-v3 (AVX2 + FMA, what every machine lent so far
+# has), with numpy's and OpenBLAS's AVX-512 kernels off, any such machine builds the same bed.
+# Cost on a znver3 host: ~6 % (benchmarks/dem_scaling.py, 30 000 spheres, one thread: 4.95e6
+# against 5.25e6 particle-steps/s, beside the campaign). Toyoura/Earth keeps the host target: its
+# rows to 2026-12-22 ran on a znver4 machine's host code, which only such a machine extends.
+portable() {
+    if [ "$1" = "toyoura:earth" ]; then
+        "${@:2}"
+    else
+        NUMBA_CPU_NAME="${NUMBA_CPU_NAME:-x86-64-v3}" OPENBLAS_CORETYPE=Haswell \
+            NPY_DISABLE_CPU_FEATURES="X86_V4 AVX512_ICL AVX512_SPR" "${@:2}"
+    fi
+}
+
 for tranche in "${tranches[@]}"; do
     soil=${tranche%%:*}
     gravity=${tranche##*:}
@@ -46,9 +64,10 @@ for tranche in "${tranches[@]}"; do
           --out "benchmarks/results/campaign_${soil}_${gravity}.csv")
     for first in ${PRIORITY:-}; do
         echo "== $(date -u +%FT%TZ) first: slopes ${first%%:*}, entries ${first##*:}"
-        python -m sinkenv sweep --backend dem --slopes "${first%%:*}" --entries "${first##*:}" "${grid[@]}"
+        portable "$tranche" python -m sinkenv sweep --backend dem --slopes "${first%%:*}" \
+            --entries "${first##*:}" "${grid[@]}"
     done
-    python -m sinkenv sweep --backend dem --slopes 0,5,10,15,20,25,30,35,40 --entries slow,fast \
-        "${grid[@]}"
+    portable "$tranche" python -m sinkenv sweep --backend dem --slopes 0,5,10,15,20,25,30,35,40 \
+        --entries slow,fast "${grid[@]}"
 done
 echo "== $(date -u +%FT%TZ) done: ${tranches[*]}"

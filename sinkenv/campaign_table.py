@@ -32,9 +32,12 @@ from sinkenv.io import code_version, write_bytes_atomic
 COLUMNS = ["key", "backend", "slope_deg", "entry", "soil", "gravity", "radius_mm", "seed",
            "footprint_mm", "peak_load_N", "status", "sinkage_mm", "wall_s",
            "max_geom_depth_ratio", "packing_bulk", "runout_diameters", "curve", "message",
-           "worker", "finished_at", "code_version"]
-#: columns that tables written before them lack (read as empty)
-LATER_COLUMNS = ("footprint_mm", "peak_load_N", "runout_diameters", "code_version")
+           "worker", "finished_at", "code_version", "numba_target"]
+#: columns that tables written before them lack (read as empty). ``numba_target``: the CPU
+#: numba compiled the row's kernels for (the host's, e.g. ``znver3``, or ``NUMBA_CPU_NAME``),
+#: which the row's bits are tied to; recorded since 2026-12-22
+LATER_COLUMNS = ("footprint_mm", "peak_load_N", "runout_diameters", "code_version",
+                 "numba_target")
 
 
 class MixedVersionsError(ValueError):
@@ -258,6 +261,10 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
              f"- Code version (`sinkenv.io.code_version`, the scope that can change the rows): "
              f"{', '.join(versions)}" + (f"; datasheet written at commit {commit}" if commit else ""),
              *certificate_lines(path),
+             "- Compiled for (the CPU target numba built the kernels for; a bed is one "
+             "realization of its seed on one target): " + ", ".join(
+                 f"{t or 'not recorded'} ({n} rows)"
+                 for t, n in sorted(Counter(r.get("numba_target") or "" for r in rows).items())),
              f"- Wall time: {wall / 3600:.2f} h summed over the rows"
              + (f", finished {stamps[0]} to {stamps[-1]}" if stamps else ""),
              "- Regenerate or resume (finished rows are kept; code of another version is refused "

@@ -128,12 +128,13 @@ def _num(value) -> str:
 
 def _row(case: SweepCase, **fields) -> dict:
     """A results row of ``case``: its own columns (``footprint_mm`` empty for the default
-    footprints), every other column of the table empty, the code version of its scope, then
-    ``fields``."""
+    footprints), every other column of the table empty, the code version of its scope and the
+    CPU target numba compiles for here (:func:`host_target`), then ``fields``."""
     cols = {k: v for k, v in asdict(case).items() if k != "peak_factor"}
     cols["footprint_mm"] = "" if case.footprint_mm is None else repr(case.footprint_mm)
     return {**dict.fromkeys(COLUMNS, ""), **cols, "key": case.key,
-            "code_version": code_version(case.scope), **fields}
+            "code_version": code_version(case.scope), "numba_target": host_target()[1],
+            **fields}
 
 
 def _measured(row: dict, r) -> None:

@@ -104,5 +104,16 @@ def test_the_datasheet_lists_the_cases_waiting_for_the_tables_machine_until_they
              rows, path, None, "c0")
     sheet = datasheet(rows, path)
     assert "## Cases to run on another machine" in sheet and "x30|peak1.5" in sheet
+    assert "Compiled for" in sheet and "not recorded (1 rows)" in sheet
     rows.append(_row(x=30.0, packing="0.5323", at="2026-12-23T01:00:00"))  # run where it belongs
     assert "## Cases to run on another machine" not in datasheet(rows, path)
+
+
+def test_a_row_records_the_cpu_target_its_bits_are_tied_to(monkeypatch):
+    from sinkenv.sweep import host_target
+
+    (case,) = grid("bekker", [0.0], ["slow"], ["toyoura"], ["earth"], [4.0], [0])
+    row = run_case(case)
+    assert row["status"] == "ok" and row["numba_target"] == host_target()[1] != ""
+    monkeypatch.setenv("NUMBA_CPU_NAME", "x86-64-v3")  # a pinned target is the one recorded
+    assert run_case(case)["numba_target"] == "x86-64-v3"
