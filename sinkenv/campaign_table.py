@@ -89,6 +89,16 @@ def bed_fingerprints(rows: list[dict]) -> dict[tuple, str]:
     return {b: v[0] for b, v in out.items()}
 
 
+def bed_targets(rows: list[dict]) -> dict[tuple, set[str]]:
+    """The CPU targets (``numba_target``) the rows on each bed were compiled for, where
+    recorded."""
+    out: dict[tuple, set[str]] = {}
+    for r in rows:
+        if r.get("numba_target") and r.get("packing_bulk"):
+            out.setdefault(bed_of(r), set()).add(r["numba_target"])
+    return out
+
+
 def rows_on_other_beds(rows: list[dict]) -> list[dict]:
     """The rows whose bed's packing differs from their bed's fingerprint
     (:func:`bed_fingerprints`): footprints of another realization of the same seed."""

@@ -43,7 +43,7 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from sinkenv.campaign_table import (COLUMNS, OTHER_BED, bed_fingerprints, bed_of,
+from sinkenv.campaign_table import (COLUMNS, OTHER_BED, bed_fingerprints, bed_of, bed_targets,
                                     check_one_version, other_beds_path, peak_factor_of,
                                     read_other_beds, read_results, runout_from_message,
                                     write_datasheet, write_results)
@@ -245,12 +245,21 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
         if rows:
             write_datasheet(rows, path, plan, commit)
         return rows
+    prints = bed_fingerprints(rows)
+    # on a local Ray the workers compile for this machine's target: a bed whose rows were
+    # compiled for another is known to be another realization here without building it
+    targets, here = (bed_targets(rows), host_target()[1]) if address is None else ({}, "")
+    diverted = [row for c in todo if (row := _on_another_target(c, targets, here)) is not None]
+    for row in diverted:
+        file_row(row, rows, path, plan, commit)
+    todo = [c for c in todo if c.key not in {r["key"] for r in diverted}]
+    if not todo:
+        _say_diverted(diverted, path)
+        return rows
     started_here = _start_ray(address, workers)
     remote = ray.remote(num_cpus=1)(run_case)
-    prints = bed_fingerprints(rows)
     pending = {remote.remote(c, prints.get(_bed_of_case(c))): c for c in spread_beds(todo)}
     finished = 0
-    diverted = []
     try:
         with tqdm(total=len(cases), initial=len(cases) - len(todo), desc="sweep", unit="case",
                   disable=not progress) as bar:
@@ -276,15 +285,33 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
             ray.cancel(ref, force=True)
         if started_here:
             ray.shutdown()
+    _say_diverted(diverted, path)
+    return rows
+
+
+def _on_another_target(case: SweepCase, targets: dict[tuple, set[str]],
+                       target: str) -> dict | None:
+    """The :data:`~sinkenv.campaign_table.OTHER_BED` row of ``case`` where every row of the
+    table on its bed records a CPU target (``targets``,
+    :func:`~sinkenv.campaign_table.bed_targets`) other than ``target``, this machine's (no bed
+    need be built to know it), else None."""
+    theirs = targets.get(_bed_of_case(case))
+    if not theirs or target in theirs:
+        return None
+    return _row(case, status=OTHER_BED, finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"),
+                message=f"the table's rows on bed {case.seed} at {case.slope_deg:g} deg were "
+                        f"compiled for {', '.join(sorted(theirs))}, this machine's for "
+                        f"{target}: another realization of the bed here; run where they were")
+
+
+def _say_diverted(diverted: list[dict], path: Path) -> None:
     if diverted:
         import sys
 
         print(f"{len(diverted)} cases not run here: their beds on this machine are other "
               f"realizations than the table's (kept in {other_beds_path(path)}; run them on "
-              "the machine kind "
-              f"the table's rows came from): {', '.join(r['key'] for r in diverted)}",
-              file=sys.stderr)
-    return rows
+              "the machine kind the table's rows came from): "
+              f"{', '.join(r['key'] for r in diverted)}", file=sys.stderr)
 
 
 def file_row(row: dict, rows: list[dict], path: Path, plan: list[dict] | None,

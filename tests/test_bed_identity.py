@@ -117,3 +117,19 @@ def test_a_row_records_the_cpu_target_its_bits_are_tied_to(monkeypatch):
     assert row["status"] == "ok" and row["numba_target"] == host_target()[1] != ""
     monkeypatch.setenv("NUMBA_CPU_NAME", "x86-64-v3")  # a pinned target is the one recorded
     assert run_case(case)["numba_target"] == "x86-64-v3"
+
+
+def test_a_bed_whose_rows_were_compiled_for_another_target_is_not_built_to_find_out(tmp_path,
+                                                                                   monkeypatch):
+    import sinkenv.sweep as sw
+    from sinkenv.io import code_version
+
+    path = tmp_path / "campaign.csv"
+    write_results(path, [dict(_row(x=-30.0, packing="0.5323"), numba_target="znver4",
+                              code_version=code_version("dem"))])
+    monkeypatch.setattr(sw, "host_target", lambda: ("AMD EPYC", "znver3"))
+    cases = grid("dem", [30.0], ["slow"], ["toyoura"], ["earth"], [4.0], [2], [0.0], 1.5)
+    rows = sw.sweep(cases, path, progress=False)  # returns before starting Ray: nothing to run
+    assert [r["key"] for r in rows] == [_row(x=-30.0)["key"]]
+    side = other_beds_path(path).read_text()
+    assert "compiled for znver4, this machine's for znver3" in side
