@@ -39,20 +39,21 @@ fi
 # One compile target for every machine kind. numba compiles the DEM kernels for the host CPU
 # (fastmath contraction and reassociation: AVX-512 on one machine, AVX2 on the next give other
 # bits), and numpy and OpenBLAS pick kernels by CPU too, so a bed built from one seed on two
-# machine kinds is two beds; the sweep then refuses to extend a table's bed on the other kind
+# machine kinds is two beds, and the sweep refuses to extend a table's bed on another kind
 # (<table>.other_beds.csv). Pinned to x86-64-v3 (AVX2 + FMA, what every machine lent so far
-# has), with numpy's and OpenBLAS's AVX-512 kernels off, any such machine builds the same bed.
-# Cost on a znver3 host: ~6 % (benchmarks/dem_scaling.py, 30 000 spheres, one thread: 4.95e6
-# against 5.25e6 particle-steps/s, beside the campaign). Toyoura/Earth keeps the host target: its
-# rows to 2026-12-22 ran on a znver4 machine's host code, which only such a machine extends.
-portable() {
-    if [ "$1" = "toyoura:earth" ]; then
-        "${@:2}"
-    else
-        NUMBA_CPU_NAME="${NUMBA_CPU_NAME:-x86-64-v3}" OPENBLAS_CORETYPE=Haswell \
-            NPY_DISABLE_CPU_FEATURES="X86_V4 AVX512_ICL AVX512_SPR" "${@:2}"
-    fi
+# has), with numpy's and OpenBLAS's AVX-512 kernels off and a bed cache of its own, any such
+# machine builds the same bed. Cost on a znver3 host: ~6 % (benchmarks/dem_scaling.py, 30 000
+# spheres, one thread: 4.95e6 against 5.25e6 particle-steps/s, beside the campaign).
+pinned() {
+    NUMBA_CPU_NAME=x86-64-v3 OPENBLAS_CORETYPE=Haswell \
+        NPY_DISABLE_CPU_FEATURES="X86_V4 AVX512_ICL AVX512_SPR" \
+        SINKENV_CACHE_DIR="${HOME}/.cache/sinkenv-x86-64-v3" "$@"
 }
+# The Toyoura/Earth table's rows to 2026-12-22 ran on the host code of znver4 machines; their
+# beds are extended only there, by a second pass on the host target (elsewhere it is skipped:
+# a bed built on another host is refused after minutes of building it).
+LEGACY_HOST=znver4
+host=$(python -c "import llvmlite.binding as b; print(b.get_host_cpu_name())")
 
 for tranche in "${tranches[@]}"; do
     soil=${tranche%%:*}
@@ -62,12 +63,19 @@ for tranche in "${tranches[@]}"; do
     grid=(--soils "$soil" --gravities "$gravity" --seeds "${SEEDS:-0,1,2,3}" --footprints-mm=-30,0,30
           --peak-factor 1.5 --workers "${WORKERS:-2}"
           --out "benchmarks/results/campaign_${soil}_${gravity}.csv")
-    for first in ${PRIORITY:-}; do
-        echo "== $(date -u +%FT%TZ) first: slopes ${first%%:*}, entries ${first##*:}"
-        portable "$tranche" python -m sinkenv sweep --backend dem --slopes "${first%%:*}" \
-            --entries "${first##*:}" "${grid[@]}"
+    passes=(pinned)
+    if [ "$tranche" = "toyoura:earth" ] && [ "$host" = "$LEGACY_HOST" ]; then
+        passes+=(env)  # `env CMD` runs CMD as it is: the host target
+    fi
+    for pass in "${passes[@]}"; do
+        echo "== $(date -u +%FT%TZ) pass: $pass"
+        for first in ${PRIORITY:-}; do
+            echo "== $(date -u +%FT%TZ) first: slopes ${first%%:*}, entries ${first##*:}"
+            "$pass" python -m sinkenv sweep --backend dem --slopes "${first%%:*}" \
+                --entries "${first##*:}" "${grid[@]}"
+        done
+        "$pass" python -m sinkenv sweep --backend dem --slopes 0,5,10,15,20,25,30,35,40 \
+            --entries slow,fast "${grid[@]}"
     done
-    portable "$tranche" python -m sinkenv sweep --backend dem --slopes 0,5,10,15,20,25,30,35,40 \
-        --entries slow,fast "${grid[@]}"
 done
 echo "== $(date -u +%FT%TZ) done: ${tranches[*]}"

@@ -90,12 +90,12 @@ def bed_fingerprints(rows: list[dict]) -> dict[tuple, str]:
 
 
 def bed_targets(rows: list[dict]) -> dict[tuple, set[str]]:
-    """The CPU targets (``numba_target``) the rows on each bed were compiled for, where
-    recorded."""
+    """The CPU targets (``numba_target``) the rows on each bed were compiled for; ``""`` for
+    rows written before the column was (their target is not recorded)."""
     out: dict[tuple, set[str]] = {}
     for r in rows:
-        if r.get("numba_target") and r.get("packing_bulk"):
-            out.setdefault(bed_of(r), set()).add(r["numba_target"])
+        if r.get("packing_bulk"):
+            out.setdefault(bed_of(r), set()).add(r.get("numba_target") or "")
     return out
 
 

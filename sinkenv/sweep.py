@@ -291,17 +291,22 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
 
 def _on_another_target(case: SweepCase, targets: dict[tuple, set[str]],
                        target: str) -> dict | None:
-    """The :data:`~sinkenv.campaign_table.OTHER_BED` row of ``case`` where every row of the
-    table on its bed records a CPU target (``targets``,
-    :func:`~sinkenv.campaign_table.bed_targets`) other than ``target``, this machine's (no bed
-    need be built to know it), else None."""
+    """The :data:`~sinkenv.campaign_table.OTHER_BED` row of ``case`` where no row of the table
+    on its bed was compiled for ``target``, this machine's (``targets``:
+    :func:`~sinkenv.campaign_table.bed_targets`), so that no bed need be built to know it is
+    another realization here; else None. A row whose target is not recorded may be of this
+    host's target (only its bed's packing can tell), but never of a target pinned by
+    ``NUMBA_CPU_NAME``: no campaign pinned one before the column existed."""
     theirs = targets.get(_bed_of_case(case))
     if not theirs or target in theirs:
         return None
+    if "" in theirs and not os.environ.get("NUMBA_CPU_NAME"):
+        return None
+    known = ", ".join(sorted(t or "a host not recorded" for t in theirs))
     return _row(case, status=OTHER_BED, finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"),
                 message=f"the table's rows on bed {case.seed} at {case.slope_deg:g} deg were "
-                        f"compiled for {', '.join(sorted(theirs))}, this machine's for "
-                        f"{target}: another realization of the bed here; run where they were")
+                        f"compiled for {known}, this machine's for {target}: another "
+                        "realization of the bed here; run where they were")
 
 
 def _say_diverted(diverted: list[dict], path: Path) -> None:

@@ -133,3 +133,19 @@ def test_a_bed_whose_rows_were_compiled_for_another_target_is_not_built_to_find_
     assert [r["key"] for r in rows] == [_row(x=-30.0)["key"]]
     side = other_beds_path(path).read_text()
     assert "compiled for znver4, this machine's for znver3" in side
+
+
+def test_a_pinned_target_never_takes_a_bed_of_rows_whose_target_was_not_recorded(tmp_path,
+                                                                                 monkeypatch):
+    import sinkenv.sweep as sw
+    from sinkenv.io import code_version
+
+    path = tmp_path / "campaign.csv"
+    write_results(path, [dict(_row(x=-30.0, packing="0.5323"), code_version=code_version("dem"))])
+    (case,) = grid("dem", [30.0], ["slow"], ["toyoura"], ["earth"], [4.0], [2], [0.0], 1.5)
+    targets = {sw._bed_of_case(case): {""}}
+    monkeypatch.delenv("NUMBA_CPU_NAME", raising=False)
+    assert sw._on_another_target(case, targets, "znver4") is None  # the host's? its bed tells
+    monkeypatch.setenv("NUMBA_CPU_NAME", "x86-64-v3")
+    row = sw._on_another_target(case, targets, "x86-64-v3")
+    assert row["status"] == OTHER_BED and "a host not recorded" in row["message"]
