@@ -469,6 +469,13 @@ def host_target() -> tuple[str, str]:
     return cpu, target
 
 
+def _compiled_like_here(row: dict) -> bool:
+    """Whether this machine can give ``row``'s bits: the row was compiled for this machine's
+    target, or (on the host target) its target is not recorded, which only a rerun tells."""
+    theirs = row.get("numba_target") or ""
+    return theirs == host_target()[1] or (not theirs and not os.environ.get("NUMBA_CPU_NAME"))
+
+
 def _differences(old: dict, new: dict) -> list[str]:
     out = []
     for f in CERTIFIED_FIELDS:
@@ -527,9 +534,12 @@ def recertify(path: Path, keys: list[str] | None = None, rerun_errors: bool = Fa
             raise ValueError(f"keys must be rows of {path} of version {old}; not found: {missing}")
         chosen = [by_key[k] for k in keys]
     else:
-        chosen = rows_to_rerun(old_rows)
+        here = [r for r in old_rows if _compiled_like_here(r)]
+        chosen = rows_to_rerun(here)
     if not chosen:
-        raise ValueError(f"{path} has no ok or slope-failure row of version {old} to rerun")
+        raise ValueError(f"{path} has no ok or slope-failure row of version {old} compiled for "
+                         f"this machine's target ({host_target()[1]}) to rerun: recertify "
+                         "where its rows were run, or give --keys")
 
     started_here = _start_ray(address, workers)
     remote = ray.remote(num_cpus=1)(run_case)

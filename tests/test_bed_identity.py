@@ -149,3 +149,15 @@ def test_a_pinned_target_never_takes_a_bed_of_rows_whose_target_was_not_recorded
     monkeypatch.setenv("NUMBA_CPU_NAME", "x86-64-v3")
     row = sw._on_another_target(case, targets, "x86-64-v3")
     assert row["status"] == OTHER_BED and "a host not recorded" in row["message"]
+
+
+def test_recertify_reruns_only_rows_compiled_like_this_machine(tmp_path, monkeypatch):
+    import sinkenv.sweep as sw
+
+    monkeypatch.setattr(sw, "host_target", lambda: ("AMD EPYC", "x86-64-v3"))
+    monkeypatch.setenv("NUMBA_CPU_NAME", "x86-64-v3")
+    legacy, pinned = _row(x=-30.0), dict(_row(x=0.0), numba_target="x86-64-v3")
+    assert not sw._compiled_like_here(legacy) and sw._compiled_like_here(pinned)
+    monkeypatch.delenv("NUMBA_CPU_NAME")
+    monkeypatch.setattr(sw, "host_target", lambda: ("AMD EPYC", "znver4"))
+    assert sw._compiled_like_here(legacy) and not sw._compiled_like_here(pinned)
