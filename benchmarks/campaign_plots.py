@@ -94,6 +94,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("table", type=Path)
     ap.add_argument("--sinkage-vs-slope", type=Path, default=None,
                     help="also draw the bench, the DEM and every cheap model here")
+    ap.add_argument("--load-sinkage", type=Path, default=None,
+                    help="also draw the slow entry's mean curves with their bands at the bench's "
+                         "slopes, against its points, here")
     ap.add_argument("--scatter-json", type=Path, default=None,
                     help="write the pooled bed scatter here as the record `sinkenv bench` "
                          "takes its pooled CI from (models/ensemble_scatter.json)")
@@ -165,6 +168,12 @@ def main(argv: list[str] | None = None) -> int:
     p2 = plot_load_sinkage(standing, f"{stem}_curves.png",
                            title=f"{a.table.name}: mean curves")
     print(f"wrote {p1} and {p2}")
+    if a.load_sinkage:
+        measured = sorted(ref) or slopes  # the bench's slopes (the slow entry's), where it has them
+        slow = [c for c in standing if c["entry"] == "slow" and c["slope_deg"] in measured]
+        p4 = plot_load_sinkage(slow, a.load_sinkage,
+                               title=f"DEM x5 campaign, slow entry, {soil}")
+        print(f"wrote {p4}")
     if a.sinkage_vs_slope:
         if not on_bench:
             ap.error("--sinkage-vs-slope draws the bench's soil and planet (Toyoura, Earth) only")

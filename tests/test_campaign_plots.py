@@ -25,7 +25,8 @@ def test_the_table_prints_each_case_and_the_pooled_scatter_and_draws_both_figure
                   + [_row(25.0, b, z) for b, z in enumerate([26.0, 28.0, 27.0])])
     record = tmp_path / "ensemble_scatter.json"
     assert load_script("benchmarks/campaign_plots.py").main(
-        [str(table), "--scatter-json", str(record)]) == 0
+        [str(table), "--scatter-json", str(record), "--load-sinkage",
+         str(tmp_path / "load_sinkage_slow.png")]) == 0
     out = capsys.readouterr().out
     assert "13.00 +- " in out and "27.00 +- " in out
     # (m_b / m - 1)^2: 2 (1/13)^2 + 2 (1/27)^2 over 4 degrees of freedom
@@ -41,3 +42,4 @@ def test_the_table_prints_each_case_and_the_pooled_scatter_and_draws_both_figure
     assert rec["slopes_deg"] == [0.0, 25.0] and rec["footprints_per_bed"] == 1
     assert (tmp_path / "campaign_toyoura_earth_slopes.png").is_file()
     assert (tmp_path / "campaign_toyoura_earth_curves.png").is_file()
+    assert (tmp_path / "load_sinkage_slow.png").is_file()  # the bench's slopes, slow entry
