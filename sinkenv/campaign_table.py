@@ -318,8 +318,9 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
     elsewhere = [r for r in read_other_beds(other_beds_path(path)) if r["key"] not in in_table]
     if elsewhere:
         lines += ["", "## Cases to run on another machine", "",
-                  f"Their beds, built where they were last tried, were other realizations of "
-                  f"their seeds than the table's rows on them (`{other_beds_path(path).name}`, "
+                  "Where they were last tried, their beds were (built and compared, or known "
+                  "from the target the table's rows record) other realizations of their seeds "
+                  f"than the table's rows on them (`{other_beds_path(path).name}`, "
                   "`sinkenv.campaign_table.bed_fingerprints`): a sweep on the machine kind the "
                   "table's rows came from runs them.", ""]
         lines += [f"- `{r['key']}` ({r['finished_at']}): {r.get('message') or ''}"
