@@ -459,6 +459,10 @@ def host_target() -> tuple[str, str]:
     info = provenance()
     cpu = info["cpu"] or info["machine"]
     target = os.environ.get("NUMBA_CPU_NAME")
+    if target and target != "generic" and os.environ.get("NUMBA_CPU_FEATURES") is None:
+        # numba adds the host's features to a named CPU unless NUMBA_CPU_FEATURES is given
+        # (x86-64-v3 on a znver4 host would still use AVX-512): the code is the host's too
+        target += "+host-features"
     if not target:
         try:
             import llvmlite.binding as llvm

@@ -115,8 +115,11 @@ def test_a_row_records_the_cpu_target_its_bits_are_tied_to(monkeypatch):
     (case,) = grid("bekker", [0.0], ["slow"], ["toyoura"], ["earth"], [4.0], [0])
     row = run_case(case)
     assert row["status"] == "ok" and row["numba_target"] == host_target()[1] != ""
-    monkeypatch.setenv("NUMBA_CPU_NAME", "x86-64-v3")  # a pinned target is the one recorded
+    monkeypatch.setenv("NUMBA_CPU_NAME", "x86-64-v3")  # a pinned target is the one recorded,
+    monkeypatch.setenv("NUMBA_CPU_FEATURES", "")  # with its own features only
     assert run_case(case)["numba_target"] == "x86-64-v3"
+    monkeypatch.delenv("NUMBA_CPU_FEATURES")  # numba would add the host's: not portable
+    assert run_case(case)["numba_target"] == "x86-64-v3+host-features"
 
 
 def test_a_bed_whose_rows_were_compiled_for_another_target_is_not_built_to_find_out(tmp_path,
