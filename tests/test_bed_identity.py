@@ -164,3 +164,16 @@ def test_recertify_reruns_only_rows_compiled_like_this_machine(tmp_path, monkeyp
     monkeypatch.delenv("NUMBA_CPU_NAME")
     monkeypatch.setattr(sw, "host_target", lambda: ("AMD EPYC", "znver4"))
     assert sw._compiled_like_here(legacy) and not sw._compiled_like_here(pinned)
+
+
+def test_the_target_check_script_gives_one_hash_for_one_code(tmp_path, monkeypatch):
+    from script_loader import load_script
+
+    monkeypatch.setenv("TMPDIR", str(tmp_path))  # its bed cache
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", None)
+    run = load_script("benchmarks/target_bits.py").main
+    first = run(["--n", "1000", "--steps", "20"])
+    assert len(first) == 16 and run(["--n", "1000", "--steps", "20"]) == first
+    assert run(["--n", "1000", "--steps", "21"]) != first  # the hash sees one more step
