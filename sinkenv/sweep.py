@@ -156,8 +156,9 @@ def _other_bed(bc, case: SweepCase, packing: str) -> str | None:
 
     cpu, target = host_target()
     where = f"on this machine ({cpu}, numba target {target})"
+    spec = bc.dem.bed_spec(bc.soil, bc.slope_deg, bc.gravity, case.seed)  # a bug here raises
     try:
-        bed = prepare_bed(bc.dem.bed_spec(bc.soil, bc.slope_deg, bc.gravity, case.seed))
+        bed = prepare_bed(spec)
     except Exception as exc:  # noqa: BLE001  (the table's bed was built and stood)
         return (f"bed {case.seed} at {case.slope_deg:g} deg {where} did not give the table's "
                 f"bed (packing {packing}): {type(exc).__name__}: {exc}")
