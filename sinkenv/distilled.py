@@ -202,7 +202,7 @@ def pooled_ci(curves: Sequence[EnsembleCurve], f: np.ndarray,
     case of B beds has the half-width ``t_df s m / sqrt(B)`` (the statistic of
     :func:`sinkenv.campaign_table.pooled_ci_percent`, here at every load). Where fewer than 2
     degrees of freedom pool (near the preload, where the sinkage is zero) the half-width is nan."""
-    from scipy import stats as st
+    from sinkenv.stats import t_factor
 
     usable = [c for c in curves if c.sd_mm and c.n_beds > 1]
     if len(usable) < 2:
@@ -224,7 +224,7 @@ def pooled_ci(curves: Sequence[EnsembleCurve], f: np.ndarray,
         dfs[k] = int(df)
         if df < 2:
             continue
-        t_sd = float(st.t.ppf(0.975, df)) * math.sqrt(var / df)
+        t_sd = t_factor(int(df) + 1) * math.sqrt(var / df)  # t on df degrees of freedom
         for i, c in enumerate(curves):
             out[i, k] = t_sd * means[i, k] / math.sqrt(max(beds_at(c, x), 1))
     return out, dfs

@@ -199,16 +199,13 @@ def run_case(case: SweepCase, bed_packing: str | None = None) -> dict:
         bc = BenchCase(slope_deg=case.slope_deg, entry=case.entry, gravity=case.gravity,
                        backend=case.backend, soil=case.soil, dem=dem, peak_load=peak)
         row["peak_load_N"] = repr(float(bc.peak_N))
-        if bed_packing and case.backend == "dem":
-            why = _other_bed(bc, case, bed_packing)
-            if why is not None:
-                row["status"], row["message"] = OTHER_BED, why
-                row["wall_s"] = repr(time.perf_counter() - t0)
-                row["finished_at"] = time.strftime("%Y-%m-%dT%H:%M:%S")
-                return row
-        r = bc.run()
-        row["sinkage_mm"] = repr(1e3 * r.sinkage_m)
-        _measured(row, r)
+        why = _other_bed(bc, case, bed_packing) if bed_packing and case.backend == "dem" else None
+        if why is not None:  # not the table's bed: nothing is run on it
+            row["status"], row["message"] = OTHER_BED, why
+        else:
+            r = bc.run()
+            row["sinkage_mm"] = repr(1e3 * r.sinkage_m)
+            _measured(row, r)
     except SlopeFailure as exc:
         row["status"], row["message"] = "slope_failure", str(exc)
         row["runout_diameters"] = _num(runout_from_message(str(exc)))
@@ -259,7 +256,7 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
         return rows
     started_here = _start_ray(address, workers)
     remote = ray.remote(num_cpus=1)(run_case)
-    pending = {remote.remote(c, prints.get(_bed_of_case(c))): c for c in spread_beds(todo)}
+    pending = {remote.remote(c, prints.get(bed_of(asdict(c)))): c for c in spread_beds(todo)}
     finished = 0
     try:
         with tqdm(total=len(cases), initial=len(cases) - len(todo), desc="sweep", unit="case",
@@ -298,7 +295,7 @@ def _on_another_target(case: SweepCase, targets: dict[tuple, set[str]],
     another realization here; else None. A row whose target is not recorded may be of this
     host's target (only its bed's packing can tell), but never of a target pinned by
     ``NUMBA_CPU_NAME``: no campaign pinned one before the column existed."""
-    theirs = targets.get(_bed_of_case(case))
+    theirs = targets.get(bed_of(asdict(case)))
     if not theirs or target in theirs:
         return None
     if "" in theirs and not os.environ.get("NUMBA_CPU_NAME"):
@@ -345,12 +342,6 @@ def file_row(row: dict, rows: list[dict], path: Path, plan: list[dict] | None,
     write_results(path, rows)
     write_datasheet(rows, path, plan, commit)
     return True
-
-
-def _bed_of_case(case: SweepCase) -> tuple:
-    """:func:`~sinkenv.campaign_table.bed_of` of a case not yet run."""
-    return bed_of({"backend": case.backend, "soil": case.soil, "gravity": case.gravity,
-                   "slope_deg": case.slope_deg, "radius_mm": case.radius_mm, "seed": case.seed})
 
 
 def _ray():
@@ -474,11 +465,12 @@ def host_target() -> tuple[str, str]:
     return cpu, target
 
 
-def _compiled_like_here(row: dict) -> bool:
-    """Whether this machine can give ``row``'s bits: the row was compiled for this machine's
-    target, or (on the host target) its target is not recorded, which only a rerun tells."""
+def _compiled_like_here(row: dict, target: str) -> bool:
+    """Whether this machine, compiling for ``target`` (:func:`host_target`), can give ``row``'s
+    bits: the row was compiled for it, or (on the host target) its target is not recorded,
+    which only a rerun tells."""
     theirs = row.get("numba_target") or ""
-    return theirs == host_target()[1] or (not theirs and not os.environ.get("NUMBA_CPU_NAME"))
+    return theirs == target or (not theirs and not os.environ.get("NUMBA_CPU_NAME"))
 
 
 def _differences(old: dict, new: dict) -> list[str]:
@@ -539,8 +531,8 @@ def recertify(path: Path, keys: list[str] | None = None, rerun_errors: bool = Fa
             raise ValueError(f"keys must be rows of {path} of version {old}; not found: {missing}")
         chosen = [by_key[k] for k in keys]
     else:
-        here = [r for r in old_rows if _compiled_like_here(r)]
-        chosen = rows_to_rerun(here)
+        target = host_target()[1]
+        chosen = rows_to_rerun([r for r in old_rows if _compiled_like_here(r, target)])
     if not chosen:
         raise ValueError(f"{path} has no ok or slope-failure row of version {old} compiled for "
                          f"this machine's target ({host_target()[1]}) to rerun: recertify "

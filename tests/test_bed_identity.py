@@ -146,7 +146,11 @@ def test_a_pinned_target_never_takes_a_bed_of_rows_whose_target_was_not_recorded
     path = tmp_path / "campaign.csv"
     write_results(path, [dict(_row(x=-30.0, packing="0.5323"), code_version=code_version("dem"))])
     (case,) = grid("dem", [30.0], ["slow"], ["toyoura"], ["earth"], [4.0], [2], [0.0], 1.5)
-    targets = {sw._bed_of_case(case): {""}}
+    from dataclasses import asdict
+
+    from sinkenv.campaign_table import bed_of
+
+    targets = {bed_of(asdict(case)): {""}}
     monkeypatch.delenv("NUMBA_CPU_NAME", raising=False)
     assert sw._on_another_target(case, targets, "znver4") is None  # the host's? its bed tells
     monkeypatch.setenv("NUMBA_CPU_NAME", "x86-64-v3")
@@ -160,10 +164,12 @@ def test_recertify_reruns_only_rows_compiled_like_this_machine(tmp_path, monkeyp
     monkeypatch.setattr(sw, "host_target", lambda: ("AMD EPYC", "x86-64-v3"))
     monkeypatch.setenv("NUMBA_CPU_NAME", "x86-64-v3")
     legacy, pinned = _row(x=-30.0), dict(_row(x=0.0), numba_target="x86-64-v3")
-    assert not sw._compiled_like_here(legacy) and sw._compiled_like_here(pinned)
+    assert not sw._compiled_like_here(legacy, "x86-64-v3")
+    assert sw._compiled_like_here(pinned, "x86-64-v3")
     monkeypatch.delenv("NUMBA_CPU_NAME")
     monkeypatch.setattr(sw, "host_target", lambda: ("AMD EPYC", "znver4"))
-    assert sw._compiled_like_here(legacy) and not sw._compiled_like_here(pinned)
+    assert sw._compiled_like_here(legacy, "znver4")
+    assert not sw._compiled_like_here(pinned, "znver4")
 
 
 def test_the_target_check_script_gives_one_hash_for_one_code(tmp_path, monkeypatch):
