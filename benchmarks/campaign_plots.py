@@ -172,7 +172,7 @@ def main(argv: list[str] | None = None) -> int:
         measured = sorted(ref) or slopes  # the bench's slopes (the slow entry's), where it has them
         slow = [c for c in standing if c["entry"] == "slow" and c["slope_deg"] in measured]
         p4 = plot_load_sinkage(slow, a.load_sinkage,
-                               title=f"DEM x5 campaign, slow entry, {soil}")
+                               title=f"DEM campaign, slow entry, {soil}")
         print(f"wrote {p4}")
     if a.sinkage_vs_slope:
         if not on_bench:
