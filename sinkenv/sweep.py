@@ -322,7 +322,9 @@ def file_row(row: dict, rows: list[dict], path: Path, plan: list[dict] | None,
     """Add a finished ``row`` to the table ``rows`` at ``path`` (rewritten atomically, with
     its datasheet) and return True; or, for a row refused on another realization of its bed
     (:data:`~sinkenv.campaign_table.OTHER_BED`), keep it in the side file
-    (:func:`~sinkenv.campaign_table.other_beds_path`, the case's latest refusal) and return
+    (:func:`~sinkenv.campaign_table.other_beds_path`, the case's latest refusal; one that
+    repeats the kept row's message leaves the file as it is, so a resumed sweep does not
+    restamp its set-aside cases) and return
     False: the table never holds footprints of two realizations of one bed. A row whose bed
     had no rows when its task was sent (so it ran unchecked) is checked here, against the
     rows filed since (two machines of a cluster may have built the bed)."""
@@ -335,8 +337,10 @@ def file_row(row: dict, rows: list[dict], path: Path, plan: list[dict] | None,
                            "realization of the seed, run where the table's were")
     if row["status"] == OTHER_BED:
         side = other_beds_path(path)
-        write_results(side, [r for r in read_other_beds(side) if r["key"] != row["key"]]
-                      + [row])
+        kept = read_other_beds(side)
+        if any(r["key"] == row["key"] and r.get("message") == row.get("message") for r in kept):
+            return False  # refused for the same reason before: its row (and date) stays
+        write_results(side, [r for r in kept if r["key"] != row["key"]] + [row])
         return False
     rows.append(row)
     write_results(path, rows)

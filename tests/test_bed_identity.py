@@ -90,6 +90,11 @@ def test_rows_of_another_realization_are_kept_beside_the_table(tmp_path):
     # a refusal of the same case again replaces the first; a row of the bed joins the table
     assert not file_row(dict(refused, message="again"), rows, path, None, "c0")
     assert other_beds_path(path).read_text().count("x30|peak1.5") == 1
+    # the same refusal once more (a resumed sweep) leaves the side file as it was
+    before = other_beds_path(path).read_text()
+    assert not file_row(dict(refused, message="again", finished_at="2026-12-23T20:26:16"),
+                        rows, path, None, "c0")
+    assert other_beds_path(path).read_text() == before
     assert file_row(_row(x=0.0, entry="fast", packing="0.5323"), rows, path, None, "c0")
     assert len(read_results(path)) == 2
 
