@@ -38,37 +38,76 @@ class ChartSetting:
     label: str
     dem: DEMSettings = field(default_factory=DEMSettings)
     mount: str = "turret"
+    wrist: str = "rigid"
 
 
 def default_settings() -> list[ChartSetting]:
-    """The chart's points: the fast backends, the rigid floor, the DEM at three load-law time
-    scalings (compression 20, 10 = the default until 2026-12-21, 5 = the default since;
-    particle size would need the repose calibration redone at each size), and the DEM at x10
-    with the palm free across the load axis (README, "How the load is held"). Each is named
-    by its compression, so a change of the default does not relabel a measured point."""
-    base = DEMSettings()
-    return [
-        ChartSetting("bekker", "closed form"),
-        ChartSetting("rft", "2 mm elements"),
-        ChartSetting("rigid", "no soil"),
-        *[ChartSetting("dem", f"time x{k:g}, 3 footprints", replace(base, time_compression=k))
-          for k in (20.0, 10.0)],
-        # the costliest setting on one footprint (the centre) only, to fit a session
-        ChartSetting("dem", "time x5, 1 footprint",
-                     replace(base, time_compression=5.0, footprints=(0.0,))),
-        ChartSetting("dem", "time x10, 3 footprints, free palm",
-                     replace(base, time_compression=10.0), mount="free"),
-    ]
+    """The points run by the chart itself: the fast backends and the rigid floor (seconds in
+    all). The DEM's points come from its campaigns (``campaign``), which run the defaults'
+    ensembles at every slope; :func:`dem_settings` adds DEM runs of other resolutions."""
+    return [ChartSetting("bekker", "closed form"), ChartSetting("rft", "2 mm elements"),
+            ChartSetting("rigid", "no soil")]
+
+
+def dem_settings() -> list[ChartSetting]:
+    """The DEM at three load-law time scalings on one bed (seed 0) and 3 footprints, the rigid
+    wrist (compression 20, 10 = the default until 2026-12-21, 5 = the default since; particle
+    size would need the repose calibration redone at each size), and at x10 with the palm
+    free across the load axis (README, "How the load is held"). Each is named by its
+    compression, so a change of the default does not relabel a measured point. Hours on 2
+    cores where the beds are not cached (``sinkenv chart --dem-settings``)."""
+    one_bed = replace(DEMSettings(), seeds=(0,))
+    return [*[ChartSetting("dem", f"time x{k:g}, 1 bed x 3 footprints",
+                           replace(one_bed, time_compression=k)) for k in (20.0, 10.0, 5.0)],
+            ChartSetting("dem", "time x10, 1 bed x 3 footprints, free palm",
+                         replace(one_bed, time_compression=10.0), mount="free")]
 
 
 def _key(s: ChartSetting, slope: float) -> str:
     return f"{s.backend}|{s.label}|{slope:g}"
 
 
+#: the backends whose runs depend on a fit in ``models/fast_backends.json``
+FITTED_BACKENDS = ("bekker", "rft")
+
+
+def stamp_of(setting: ChartSetting) -> dict:
+    """What a run's result depends on beyond its key: the code (the DEM scope for the DEM,
+    whose runs take hours: a change outside it does not move them; the whole package for the
+    backends that rerun in seconds), the restraint, and a fitted backend's fit
+    (:func:`fit_of`). A finished run whose stamp differs from today's is run again."""
+    from sinkenv.io import code_version
+
+    stamp = {"code": code_version("dem" if setting.backend == "dem" else "all"),
+             "mount": setting.mount, "wrist": setting.wrist}
+    fit = fit_of(setting.backend)
+    return stamp | ({"fit": fit} if fit else {})
+
+
+def fit_of(backend: str) -> str | None:
+    """A short hash of ``backend``'s section of ``models/fast_backends.json`` (None for a
+    backend with no fit there): a chart run records it, and a run of another fit is stale."""
+    if backend not in FITTED_BACKENDS:
+        return None
+    import hashlib
+
+    from sinkenv.terramechanics.fitted import load_fast_backends
+
+    section = json.dumps(load_fast_backends()[backend], sort_keys=True)
+    return hashlib.sha256(section.encode()).hexdigest()[:16]
+
+
 def run_point(setting: ChartSetting, slope: float) -> dict:
-    """One bench case (slow entry, 66 N, Earth, Toyoura) of the chart."""
+    """One bench case (slow entry, 66 N, Earth, Toyoura) of the chart, with its stamp
+    (:func:`stamp_of`) and, for the DEM, the resolution it ran at."""
+    extra = {"dem": asdict(setting.dem)} if setting.backend == "dem" else {}
+    return run_bench_point(setting, slope) | {"stamp": stamp_of(setting)} | extra
+
+
+def run_bench_point(setting: ChartSetting, slope: float) -> dict:
+    """The bench case of :func:`run_point`, run."""
     case = BenchCase(slope_deg=slope, entry="slow", backend=setting.backend, dem=setting.dem,
-                     mount=setting.mount)
+                     mount=setting.mount, wrist=setting.wrist)
     t0 = time.perf_counter()
     try:
         r = case.run()
@@ -106,7 +145,7 @@ def time_footstep(setting: ChartSetting, repeats: int = 1) -> float:
     """Best wall time (s) of one 0-degree slow-entry footstep (one footprint, cached bed)."""
     one = replace(setting.dem, footprints=(0.0,), seeds=(setting.dem.seed,))
     case = BenchCase(slope_deg=0.0, entry="slow", backend=setting.backend, dem=one,
-                     mount=setting.mount)
+                     mount=setting.mount, wrist=setting.wrist)
     case.run()  # warm: compile, load the bed
     best = math.inf
     for _ in range(repeats):
@@ -116,11 +155,12 @@ def time_footstep(setting: ChartSetting, repeats: int = 1) -> float:
     return best
 
 
-def campaign_point(rows: list[dict]) -> dict:
+def campaign_point(rows: list[dict], label: str = "") -> dict:
     """The DEM at the defaults as the campaign ran it (``sinkenv sweep`` rows: beds x
     footprints, curves to 1.5 x the peak), read at the bench's 66 N on each bench slope's
     ensemble mean curve. Cost: the median wall time of a row (one footprint on a cached bed,
-    to 99 N: an upper bound of the 66-N footstep's)."""
+    to 99 N: an upper bound of the 66-N footstep's). ``label`` names the campaign (say, its
+    load law's compression), before its beds and footprints."""
     from statistics import median
 
     from sinkenv.distilled import campaign_cases
@@ -141,8 +181,8 @@ def campaign_point(rows: list[dict]) -> dict:
             for a in sorted(ref)]
     beds = max(c["n_beds"] for c in cases.values())
     fps = len({r["footprint_mm"] for r in rows})
-    return summarise(ChartSetting("dem", f"the campaign: {beds} beds x {fps} footprints, to 99 N"),
-                     runs)
+    what = f"the campaign{' ' + label if label else ''}: {beds} beds x {fps} footprints, to 99 N"
+    return summarise(ChartSetting("dem", what), runs)
 
 
 def distilled_point(model=None, repeats: int = 20000) -> dict:
@@ -173,17 +213,26 @@ def distilled_point(model=None, repeats: int = 20000) -> dict:
 
 def run_chart(path: Path, settings: list[ChartSetting] | None = None,
               progress: bool = True, retime: bool = False,
-              campaign: Path | None = None) -> dict:
+              campaign: Path | list | None = None) -> dict:
     """Run (or resume) every point; return ``{"points": [...], "runs": {...}}``.
 
+    A finished run is kept while its stamp (:func:`stamp_of`: code, restraint, fit) is
+    today's; others are run again (runs of settings not asked for are left in the file).
     ``retime``: measure each setting's cost again as one 0-degree footstep on a quiet machine
     (:func:`time_footstep`, recorded under ``"timings"``); the chart then uses that, not the
-    mean wall time of the error runs (which a busy machine inflates)."""
+    mean wall time of the error runs (which a busy machine inflates). A refit keeps the
+    timing (it changes parameters, not the work of a footstep). ``campaign``: DEM campaign
+    tables, a path or ``(path, label)`` each, whose points (and the distilled model's) join
+    the chart."""
     settings = settings or default_settings()
     slopes = sorted(bench_sinkage())
     old = json.loads(path.read_text()) if path.is_file() else {}
     done = old.get("runs", {})
     timings = old.get("timings", {})
+    for s in settings:
+        stamp = stamp_of(s)
+        for k in [k for a in slopes if (k := _key(s, a)) in done and done[k].get("stamp") != stamp]:
+            del done[k]
     todo = [(s, a) for s in settings for a in slopes if _key(s, a) not in done]
     for s, a in tqdm(todo, desc="chart", unit="case", disable=not progress):
         done[_key(s, a)] = run_point(s, a)
@@ -199,15 +248,18 @@ def run_chart(path: Path, settings: list[ChartSetting] | None = None,
         if t is not None:
             p["wall_s_per_step_runs"] = p["wall_s_per_step"]
             p["wall_s_per_step"] = t
-    if campaign is not None:  # the DEM at the defaults, and the model distilled from it
+    tables = [] if campaign is None else [campaign] if isinstance(campaign, (str, Path)) \
+        else list(campaign)
+    if tables:  # the DEM at the defaults, and the model distilled from it
         from sinkenv.campaign_table import read_results
 
-        points.append(campaign_point(read_results(Path(campaign))))
+        for t in tables:
+            table, label = (t, "") if isinstance(t, (str, Path)) else t
+            points.append(campaign_point(read_results(Path(table)), label))
         try:
             points.append(distilled_point())
-        except FileNotFoundError:  # no model fitted yet: the campaign's point alone
+        except FileNotFoundError:  # no model fitted yet: the campaigns' points alone
             pass
-    out = {"points": points, "runs": done, "timings": timings,
-           "settings": {s.label: asdict(s.dem) for s in settings if s.backend == "dem"}}
+    out = {"points": points, "runs": done, "timings": timings}
     write_json_atomic(path, out)
     return out

@@ -286,8 +286,16 @@ def _cmd_chart(args: argparse.Namespace) -> int:
     from sinkenv.chart import run_chart
     from sinkenv.plots import plot_cost_error
 
-    campaign = args.campaign if args.campaign and args.campaign.is_file() else None
-    out = run_chart(args.json, progress=not args.quiet, retime=args.retime, campaign=campaign)
+    from sinkenv.chart import default_settings, dem_settings
+
+    tables = []
+    for item in args.campaign or []:
+        table, _, label = item.partition("=")
+        if Path(table).is_file():
+            tables.append((Path(table), label))
+    settings = default_settings() + (dem_settings() if args.dem_settings else [])
+    out = run_chart(args.json, settings, progress=not args.quiet, retime=args.retime,
+                    campaign=tables)
     print(f"{'backend':>7} {'setting':<28} {'s/step':>9} {'MAPE %':>7}  failed")
     for p in out["points"]:
         w = "-" if p["wall_s_per_step"] is None else f"{p['wall_s_per_step']:.3g}"
@@ -543,10 +551,15 @@ def build_parser() -> argparse.ArgumentParser:
     ch.add_argument("--json", type=Path, default=Path("benchmarks/results/chart.json"),
                     help="results file; finished cases in it are not rerun")
     ch.add_argument("--plot", type=Path, default=None)
-    ch.add_argument("--campaign", type=Path,
-                    default=Path("benchmarks/results/campaign_toyoura_earth.csv"),
-                    help="a DEM campaign table: its point (the defaults' ensembles) and the "
-                         "distilled model's go on the chart (skipped where the file is absent)")
+    ch.add_argument("--campaign", nargs="+", metavar="CSV[=LABEL]",
+                    default=["benchmarks/results/campaign_toyoura_earth.csv=x5",
+                             "benchmarks/results/campaign_x10/campaign_toyoura_earth.csv=x10"],
+                    help="DEM campaign tables, each with a label (its load law's compression): "
+                         "their points (the defaults' ensembles) and the distilled model's go "
+                         "on the chart (a table that is absent is skipped)")
+    ch.add_argument("--dem-settings", action="store_true",
+                    help="also run the DEM at load-law compressions x20 / x10 / x5 and with the "
+                         "free palm, one bed x 3 footprints each (hours where the beds are not cached)")
     ch.add_argument("--retime", action="store_true",
                     help="re-measure each setting's cost as one 0-degree footstep (run it on a quiet machine)")
     ch.add_argument("--quiet", action="store_true")

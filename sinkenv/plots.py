@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from pathlib import Path
 
 import matplotlib
@@ -266,7 +268,8 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
         if p.get("cv_mean_abs_percent") is not None:
             note += (f"\n(held-out DEM slopes: {p['cv_mean_abs_percent']:.1f} % mean, "
                      f"{p['cv_max_abs_percent']:.1f} % max)")
-        dy = -26 if "\n" in note else _label_offset(placed, x, y, 0.5, 6.0, 11)  # two lines: below
+        # two lines: below, clear of a point a decade to the right at a similar height
+        dy = -40 if "\n" in note else _label_offset(placed, x, y, 0.5, 6.0, 11)
         ax.annotate(note, (x, y), textcoords="offset points", xytext=(7, dy), fontsize=8)
     ax.set_xscale("log")
     lo, hi = ax.get_xlim()
@@ -274,8 +277,9 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
     ax.set_xlabel("wall time of one footstep (5 N to 66 N, slow entry), s")
     ax.set_ylabel("mean |error| over the bench's 0/15/25/35 deg points, %")
     ax.axhline(13.5, color="k", lw=0.8, ls="--")
-    ax.text(hi * 50, 14.5, "the study's commercial MBD+DEM: 13.5 %, flat ground only, 9 h per "
-            "run", fontsize=8, ha="right")
+    # in the middle of the axis (log x), where no method's point sits
+    ax.text(math.sqrt(lo * hi * 60), 14.5, "the study's commercial MBD+DEM: 13.5 %, flat "
+            "ground only, 9 h per run", fontsize=8, ha="center")
     ax.set_ylim(bottom=0)
     ax.grid(True, which="both", alpha=0.3)
     ax.set_title(title or "Cost against error of every sinkage method (filled: a failed slope "

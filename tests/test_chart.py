@@ -15,7 +15,12 @@ def test_a_chart_point_scores_every_reference_slope(tmp_path):
     (p,) = out["points"]
     assert set(p["errors_percent"]) == {"0", "15", "25", "35"}
     assert p["failed_slopes"] == []  # the peak friction angle (40.5 deg) holds 35 deg
-    assert p["errors_percent"]["0"] == pytest.approx(0.0, abs=1e-6)  # the fitted point
+    from sinkenv.terramechanics.fitted import load_fast_backends
+
+    if load_fast_backends()["bekker"].get("target", "bench") == "bench":
+        assert p["errors_percent"]["0"] == pytest.approx(0.0, abs=1e-6)  # the fitted point
+    else:  # fitted to the DEM campaign's flat curve: the bench's flat point is predicted
+        assert 0 < p["errors_percent"]["0"] < 10
     assert p["mape_percent"] == pytest.approx(sum(p["errors_percent"].values()) / 4)
     assert p["mape_percent_where_defined"] == pytest.approx(p["mape_percent"])
     assert 0 < p["wall_s_per_step"] < 1.0
@@ -100,3 +105,52 @@ def test_the_campaign_and_its_distilled_model_join_the_chart(tmp_path, monkeypat
     assert dist["backend"] == "distilled" and dist["wall_s_per_step"] < 1e-3
     assert set(dist["errors_percent"]) == {"0", "15", "25", "35"}
     assert dist["cv_mean_abs_percent"] is not None and dist["cv_max_abs_percent"] is not None
+
+
+def test_a_run_of_another_fit_or_code_is_rerun_and_others_kept(tmp_path, monkeypatch):
+    path = tmp_path / "c.json"
+    settings = [ChartSetting("bekker", "closed form"), ChartSetting("rigid", "no soil")]
+    monkeypatch.setattr(chart, "run_bench_point", lambda s, a: {
+        "slope_deg": a, "failed": False, "sinkage_mm": 10.0 + a, "wall_s_per_step": 1e-3})
+    first = run_chart(path, settings, progress=False)
+    assert first["runs"]["bekker|closed form|0"]["stamp"] == chart.stamp_of(settings[0])
+    assert "fit" in first["runs"]["bekker|closed form|0"]["stamp"]
+    assert "fit" not in first["runs"]["rigid|no soil|0"]["stamp"]
+    real = chart.fit_of
+    monkeypatch.setattr(chart, "fit_of", lambda b: "another fit" if b == "bekker" else real(b))
+    rerun = []
+    monkeypatch.setattr(chart, "run_bench_point", lambda s, a: rerun.append(s.backend) or {
+        "slope_deg": a, "failed": False, "sinkage_mm": 20.0, "wall_s_per_step": 1e-3})
+    again = run_chart(path, settings, progress=False)
+    assert rerun == ["bekker"] * 4  # the rigid floor's runs stand
+    assert again["runs"]["bekker|closed form|15"]["sinkage_mm"] == 20.0
+    assert again["runs"]["bekker|closed form|15"]["stamp"]["fit"] == "another fit"
+    # a run without a stamp (the record before stamps: another wrist, another code) is rerun
+    data = json.loads(path.read_text())
+    del data["runs"]["rigid|no soil|25"]["stamp"]
+    path.write_text(json.dumps(data))
+    rerun.clear()
+    run_chart(path, settings, progress=False)
+    assert rerun == ["rigid"]
+
+
+def test_campaign_points_carry_their_label_and_the_default_chart_runs_no_dem(tmp_path):
+    from sinkenv.chart import campaign_point, default_settings, dem_settings
+
+    assert {s.backend for s in default_settings()} == {"bekker", "rft", "rigid"}
+    assert all(s.backend == "dem" and s.wrist == "rigid" and s.dem.seeds == (0,)
+               for s in dem_settings())
+    rows = []
+    for slope, z in ((0.0, 13.0), (15.0, 19.0), (25.0, 27.0), (35.0, 37.0)):
+        for seed in (0, 1):
+            loads = [5.0 + 5 * i for i in range(19)] + [99.0]  # linear in load: read exactly
+            curve = json.dumps({"load_N": loads,
+                                "sinkage_mm": [(z + seed) * (w - 5) / 61 for w in loads]})
+            rows.append({"key": f"k{slope}{seed}", "backend": "dem", "slope_deg": repr(slope),
+                         "entry": "slow", "soil": "toyoura", "gravity": "earth",
+                         "radius_mm": "4.0", "seed": str(seed), "footprint_mm": "0.0",
+                         "status": "ok", "sinkage_mm": repr(z + seed), "wall_s": "500.0",
+                         "curve": curve, "packing_bulk": "0.52", "peak_load_N": "99.0"})
+    p = campaign_point(rows, "x5")
+    assert p["setting"] == "the campaign x5: 2 beds x 1 footprints, to 99 N"
+    assert p["sinkage_mm"]["15"] == pytest.approx(19.5) and p["wall_s_per_step"] == 500.0

@@ -370,7 +370,7 @@ def test_perfect_prediction_on_flat_ground_earns_progress_minus_depth():
     env = GripperSinkageEnv(soil="toyoura", slope_range=(0, 0), sinkage_noise=0.0, load_jitter=0.0)
     env.reset(seed=0)
     z = env.oracle_sinkage_mm(0, 1.0)
-    assert z == pytest.approx(13.0, abs=0.5)  # the bench's 0-degree point at ~66 N
+    assert z == pytest.approx(13.0, rel=0.08)  # the bench's 0-degree point at ~66 N (predicted)
     _, r, term, _, info = env.step(env.action_for(0, z, 1.0))
     assert not term and info["error_mm"] == pytest.approx(0.0, abs=1e-3)
     assert r == pytest.approx(1.0 - 0.02 * z, abs=1e-3)

@@ -53,7 +53,10 @@ def test_failing_cases_are_recorded_and_do_not_stop_the_sweep(local_ray, tmp_pat
     bad = rows["bekker|toyoura|0.01|0|slow|4|0"]
     assert bad["status"] == "error" and "gravity must be at least" in bad["message"]
     ok = rows["bekker|toyoura|earth|0|slow|4|0"]
-    assert ok["status"] == "ok" and float(ok["sinkage_mm"]) == pytest.approx(12.98)
+    from sinkenv.terramechanics.bekker import BekkerModel
+
+    model_mm = 1e3 * BekkerModel.calibrated("toyoura").sinkage(66.0, 0.0)
+    assert ok["status"] == "ok" and float(ok["sinkage_mm"]) == pytest.approx(model_mm)
 
 
 def test_the_same_sweep_gives_the_same_numbers(local_ray, tmp_path):

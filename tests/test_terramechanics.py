@@ -47,8 +47,18 @@ def test_published_dry_sand_predicts_far_too_little_sinkage_for_this_foot():
     assert z < 0.25 * bench_sinkage()[0.0]
 
 
-def test_calibrated_bekker_hits_the_zero_degree_point_it_was_fitted_to(bekker):
-    assert bekker.sinkage(66.0, 0.0) == pytest.approx(bench_sinkage()[0.0], rel=1e-6)
+def test_calibrated_bekker_meets_the_zero_degree_point_it_was_fitted_to(bekker):
+    """Fitted to the bench point (target "bench"), Bekker gives it exactly; fitted to the DEM
+    campaign's flat curve alone ("campaign"), it meets the campaign's 66-N mean within the
+    recorded rms of the curve fit."""
+    from sinkenv.terramechanics.fitted import load_fast_backends
+
+    entry = load_fast_backends()["bekker"]
+    if entry.get("target", "bench") == "bench":
+        assert bekker.sinkage(66.0, 0.0) == pytest.approx(bench_sinkage()[0.0], rel=1e-6)
+    else:
+        dem_mm = entry["dem_case"]["sinkage_mm"]
+        assert abs(1e3 * bekker.sinkage(66.0, 0.0) - dem_mm) <= 2 * entry["dem_curve_rms_mm"]
     assert bekker.sinkage(5.0, 0.0) == 0.0  # read from the 5 N preload, as on the bench
 
 
@@ -170,7 +180,7 @@ def test_bekker_warns_outside_its_fitted_range(bekker):
 
 def test_bekker_warns_when_the_palm_would_be_in_the_sand(bekker):
     with pytest.warns(OutOfRangeWarning, match="palm"):
-        bekker.sinkage(66.0, 35.0)  # 43 mm: the palm (42 mm above the tips) is in the sand
+        bekker.sinkage(66.0, 37.0)  # 64 mm: the palm (42 mm above the tips) is in the sand
 
 
 def test_palm_height_constant_matches_the_gripper_model():

@@ -45,7 +45,10 @@ BEKKER_TARGETS = ("bench", "campaign")
 def campaign_case(rows: list[dict], soil: str = "toyoura") -> dict:
     """The DEM campaign's 0-degree slow case of ``soil`` on Earth as a bench case dict: the
     ensemble mean curve over beds (:func:`sinkenv.distilled.ensemble_curves`, rows per bed or
-    per footprint), its value at the bench's 66 N, the mean bed packing."""
+    per footprint), its value at the bench's 66 N, the mean bed packing, and the settings a
+    sweep case runs at (:class:`~sinkenv.bench.cases.DEMSettings`' defaults but the radius and
+    the seed: the rows' code version fixes them)."""
+    from sinkenv.bench.cases import DEMSettings
     from sinkenv.distilled import campaign_cases
 
     mine = [r for r in rows if r["status"] == "ok" and r["backend"] == "dem"
@@ -57,6 +60,8 @@ def campaign_case(rows: list[dict], soil: str = "toyoura") -> dict:
     offsets = sorted({float(r["footprint_mm"]) for r in mine if r.get("footprint_mm")})
     return dict(case, packing_bulk=float(np.mean([float(r["packing_bulk"]) for r in mine])),
                 particle_radius_mm=float(mine[0]["radius_mm"]),
+                young_scale=DEMSettings.young_scale,
+                time_compression=DEMSettings.time_compression,
                 footprint_offsets_mm=offsets or None, rows=len(mine))
 
 
