@@ -19,7 +19,8 @@ Preparation (each step's criterion stated):
    gradually (:data:`TILT_RATE`) to ``g (-sin theta, 0, -cos theta)`` in the bed frame
    (downhill -x, :func:`sinkenv.dem.engine.slope_gravity`; unchanged on flat ground), then
    the bed rests for ``rest_time`` (:data:`REST_TIME`; to the next 10 ms check of each of
-   its two parts), the same for every slope.
+   its two parts), the same for every slope, under the overlap guard of a surge
+   (:data:`TILT_OVERLAP_LIMIT`).
    The surface layer's downhill run-out over the tilt and rest is recorded (90th
    percentile, in particle diameters); the slope failed only if the surface still flows at
    the end of the rest (90th-percentile downhill speed over its last 0.1 s above
@@ -72,6 +73,15 @@ REST_TIME = 0.5
 TILT_RATE = 20.0
 #: overlap guard (delta / r) while the lattice fill lands (impacts of up to ~2 m/s)
 FILL_OVERLAP_LIMIT = 0.4
+#: overlap guard (delta / r) while a bed is tilted and rests (the engine's default, 10 %,
+#: before 2026-12-23): near its angle of repose the surface of a loose bed surges, and its
+#: soft (Young-scaled) grains meet at up to ~0.3 m/s. Bed 3 of the x5 Toyoura campaign
+#: (seed 3, the x86-64-v3 build) passed 10 % at step 16 207 on the way to 30 deg (0.30 m/s,
+#: 0.0019 J of kinetic energy in the whole bed: no blow-up); under this guard it stands at
+#: 35 deg (worst overlap 0.105, run-out 5.4 diameters, surface 2.8 mm/s at the end of the
+#: rest). The speed and kinetic-energy guards stay; a footstep has its own (0.3,
+#: :data:`sinkenv.coupling.dem_ground.MAX_OVERLAP_RATIO`)
+TILT_OVERLAP_LIMIT = 0.2
 #: speed guard while the fill lands, m/s: free fall from the lattice top reaches ~2 m/s
 FILL_MAX_SPEED = 5.0
 
@@ -209,7 +219,8 @@ def rest_bed(base: Bed, spec: BedSpec, via_deg: float | None = None) -> Bed:
     in a diagnostic), tilted to ``spec``'s slope and rested ``spec.rest_time``
     (:func:`tilt_and_rest`; ``via_deg``: the detour of a flat diagnostic bed)."""
     eng = DEMEngine(base.pos, base.radius, spec.material(), box=spec.box, vel=base.vel,
-                    omega=base.omega, gravity=slope_gravity(0.0, spec.gravity))
+                    omega=base.omega, gravity=slope_gravity(0.0, spec.gravity),
+                    max_overlap_ratio=TILT_OVERLAP_LIMIT)
     info: dict = {"slope_failed": False, "runout_diameters": 0.0}
     if spec.rest_time > 0.0:
         info.update(tilt_and_rest(eng, spec, via_deg=via_deg))

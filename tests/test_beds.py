@@ -117,6 +117,24 @@ def test_slope_beyond_the_repose_angle_is_reported_as_a_failure(flat_bed):
     assert abs(surface_slump_deg(gentle.pos, gentle.radius, gentle.spec.box)) < SLUMP_MAX_DEG
 
 
+def test_a_bed_is_tilted_and_rested_under_the_tilt_guard(flat_bed, monkeypatch):
+    """A surge's impacts on the way to the slope are not a blow-up up to TILT_OVERLAP_LIMIT
+    (above the engine's default for a bed at rest, below the landing fill's)."""
+    import inspect
+
+    import sinkenv.beds as beds
+    from sinkenv.dem.engine import DEMEngine
+    from sinkenv.dem.errors import DEMBlowUpError
+
+    default = inspect.signature(DEMEngine).parameters["max_overlap_ratio"].default
+    assert default < beds.TILT_OVERLAP_LIMIT < beds.FILL_OVERLAP_LIMIT
+    cache, _ = flat_bed
+    base = prepare_bed(BedSpec(**SMALL, rest_time=0.0), cache_dir=cache)
+    monkeypatch.setattr(beds, "TILT_OVERLAP_LIMIT", 1e-9)  # the guard the tilt runs under
+    with pytest.raises(DEMBlowUpError, match="max_overlap_ratio = 1e-09"):
+        beds.rest_bed(base, BedSpec(**SMALL, slope_deg=10.0))
+
+
 def test_a_bed_that_still_flows_is_a_failure_whatever_its_surface():
     from sinkenv.beds import Bed
 
