@@ -500,9 +500,11 @@ def recertify(path: Path, keys: list[str] | None = None, rerun_errors: bool = Fa
     Every rerun row must match its table row in :data:`CERTIFIED_FIELDS` exactly (a slope
     failure's message too), or :class:`VersionsDifferError` names the rows and fields that
     moved and nothing is certified. The reruns are not lost either way: they are appended to
-    ``<stem>.reruns.csv``. ``rerun_errors``: after certifying, move the old version's
-    ``error`` rows to ``<stem>.superseded.csv`` (an error path may be what changed), so the
-    next sweep of the table runs them on this code. Returns the certificate."""
+    ``<stem>.reruns.csv``. A table whose rows are of several older versions that its
+    certificates already show equal is one campaign: the rows of its latest version are the
+    ones rerun. ``rerun_errors``: after certifying, move the old versions' ``error`` rows to
+    ``<stem>.superseded.csv`` (an error path may be what changed), so the next sweep of the
+    table runs them on this code. Returns the certificate."""
     from sinkenv.campaign_table import certificates_path, equivalent_versions, read_certificates
     from sinkenv.io import write_json_atomic
 
@@ -523,11 +525,18 @@ def recertify(path: Path, keys: list[str] | None = None, rerun_errors: bool = Fa
     if not old_versions:
         raise ValueError(f"every row of {path} is of this code version ({new}) or certified "
                          "equal to it: nothing to recertify")
-    if len(old_versions) > 1:
-        raise ValueError(f"{path} holds rows of {len(old_versions)} other versions "
-                         f"({', '.join(old_versions)}): recertify one table of one version at a time")
-    old = old_versions[0]
+    # versions that earlier certificates show equal are one campaign: its latest version is
+    # the one rerun (a certificate from it links the new one to all of them)
+    if not set(old_versions) <= equivalent_versions(old_versions[0], certificates):
+        raise ValueError(f"{path} holds rows of {len(old_versions)} other versions not certified "
+                         f"equal ({', '.join(old_versions)}): recertify one table of one "
+                         "version at a time")
+    latest = max((r for r in rows if (r.get("code_version") or "unknown") in old_versions),
+                 key=lambda r: r.get("finished_at") or "")
+    old = latest.get("code_version") or "unknown"
     old_rows = [r for r in rows if (r.get("code_version") or "unknown") == old]
+    errors_of_class = [r for r in rows if (r.get("code_version") or "unknown") in old_versions
+                       and r["status"] == "error"]
     by_key = {r["key"]: r for r in old_rows}
     if keys:
         missing = [k for k in keys if k not in by_key]
@@ -575,7 +584,7 @@ def recertify(path: Path, keys: list[str] | None = None, rerun_errors: bool = Fa
                            for r, n in zip(chosen, reruns)],
             "date": time.strftime("%Y-%m-%dT%H:%M:%S"), "commit": git_commit(),
             "cpu": cpu, "numba_target": target}
-    errors = [r for r in old_rows if r["status"] == "error"] if rerun_errors else []
+    errors = errors_of_class if rerun_errors else []
     if rerun_errors:
         cert["errors_superseded"] = [r["key"] for r in errors]
     write_json_atomic(certificates_path(path), {"certificates": certificates + [cert]})

@@ -10,8 +10,8 @@ import pytest
 ray = pytest.importorskip("ray")
 
 from sinkenv.campaign_table import (MixedVersionsError, certificates_path, datasheet_path,  # noqa: E402
-                                    equivalent_versions, read_campaign, read_results,
-                                    write_results)
+                                    equivalent_versions, read_campaign, read_certificates,
+                                    read_results, write_results)
 from sinkenv.io import code_version  # noqa: E402
 from sinkenv.sweep import (VersionsDifferError, case_of_row, grid, recertify,  # noqa: E402
                            rows_to_rerun, sweep)
@@ -118,3 +118,27 @@ def test_the_cli_reports_the_certificate(old_table, capsys):
     assert main(["recertify", str(old_table), "--quiet"]) == 0
     out = capsys.readouterr().out
     assert "bit for bit" in out and str(certificates_path(old_table)) in out
+
+
+def test_a_table_of_versions_certified_equal_is_recertified_from_its_latest(old_table):
+    """Rows of "0lder" and "0ld", certified equal, and a change since: the rows of the latest
+    version ("0ld") are rerun, and the new certificate links all three."""
+    rows = read_results(old_table)
+    first = [dict(r, code_version="0lder", finished_at="2026-01-01T00:00:00")
+             for r in rows if r["key"].startswith("bekker|toyoura|earth|0|")]
+    rest = [r for r in rows if not r["key"].startswith("bekker|toyoura|earth|0|")]
+    write_results(old_table, first + rest)
+    certificates_path(old_table).write_text(json.dumps({"certificates": [
+        {"from": "0lder", "to": "0ld", "rows_rerun": [], "fields": ["sinkage_mm"],
+         "date": "2026-01-02T00:00:00", "cpu": "test", "numba_target": "test"}]}))
+    cert = recertify(old_table, progress=False, rerun_errors=True)
+    assert (cert["from"], cert["to"]) == ("0ld", code_version("all"))
+    assert equivalent_versions(code_version("all"), read_certificates(old_table)) == {
+        "0lder", "0ld", code_version("all")}
+    # the error row of the older version is moved aside too
+    assert cert["errors_superseded"] == ["bekker|toyoura|0.01|0|slow|4|0"]
+    # versions not certified equal are still refused
+    write_results(old_table, [dict(r, code_version="other") for r in first] + rest)
+    certificates_path(old_table).unlink()
+    with pytest.raises(ValueError, match="not certified equal"):
+        recertify(old_table, progress=False)
