@@ -204,7 +204,10 @@ def distilled_point(model=None, repeats: int = 20000) -> dict:
                     if failed else
                     {"slope_deg": a, "failed": False, "sinkage_mm": 1e3 * z,
                      "wall_s_per_step": wall})
-    point = summarise(ChartSetting("distilled", f"{model.model_class}, from the campaign"), runs)
+    tables = model.provenance.get("sweeps") or []
+    source = ", ".join(Path(t).parent.name if Path(t).parent.name != "results" else Path(t).stem
+                       for t in tables) or "the campaign"
+    point = summarise(ChartSetting("distilled", f"{model.model_class}, from {source}"), runs)
     cv = model.provenance.get("cross_validation", {}).get(model.model_class, {})
     point.update(cv_mean_abs_percent=cv.get("mean_abs_percent"),
                  cv_max_abs_percent=cv.get("max_abs_percent"))
