@@ -71,6 +71,9 @@ MODEL_CLASSES = ("table", "smooth", "power", "even")
 EVEN_DEGREE = 3
 #: how far past a bound of the campaign the model warns instead of refusing (fraction)
 WARN_MARGIN = 0.10
+#: past a bound by less than this (relative), a value is the bound itself, silently: the
+#: curves' own sampling (the fast entry's first logged load is 5.00013 N for the 5 N preload)
+SAME_AS_BOUND = 1e-4
 #: the slope grid the table model is tabulated on, deg
 SLOPE_STEP = 0.5
 #: points of the common F* grid every curve is put on
@@ -317,7 +320,7 @@ class DistilledSinkage:
             raise ValueError(f"{name} must be finite, got {value!r}")
         margin = WARN_MARGIN * ((hi - lo) if hi > lo else abs(hi))
         bound, past = (lo, lo - value) if value < lo else (hi, value - hi)
-        if past <= 1e-12 * max(1.0, abs(bound)):
+        if past <= SAME_AS_BOUND * max(1.0, abs(bound)):
             return bound
         if past > margin:
             raise ValueError(f"{name} = {value:g} {unit} is outside the campaign's domain "

@@ -12,7 +12,7 @@ import pytest
 
 from sinkenv.distilled import (DistilledSinkage, EnsembleCurve, ensemble_curves, fit,
                                leave_one_slope_out, peak_load, pool_adjacent_violators,
-                               target_score, MODEL_CLASSES)
+                               target_score, MODEL_CLASSES, SAME_AS_BOUND)
 
 F0 = 5.0 / 66.0  # the preload as a fraction of the peak: zero sinkage there
 
@@ -197,6 +197,9 @@ def test_outside_the_domain_it_warns_near_a_bound_and_refuses_beyond(model):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         model.sinkage(66.0, 35.0, soil="toyoura")  # on the bound: no warning
+        # past it by less than the curves' own sampling (a fast row's first load is 5.00013 N
+        # for the 5 N preload): the bound itself
+        model.sinkage(66.0, 35.0 * (1 + 0.5 * SAME_AS_BOUND), soil="toyoura")
 
 
 def test_the_model_saves_and_loads_to_the_same_numbers(model, tmp_path):
