@@ -9,8 +9,9 @@
   with their sinkage; ``palm in the sand`` means the sinkage passed the palm's height
   (42 mm): the disc law no longer describes the foot (RFT keeps computing, with the palm's
   own elements).
-* ``dem``: measured cases only (``benchmarks/results/bench_campaign.json`` and the bench
-  validation's 132 N case): a bed that avalanched when tilted, a run that finished (with its
+* ``dem``: measured cases only (the x5 DEM campaign's slow entry at every slope, at 66 and 99
+  N, ``benchmarks/results/campaign_toyoura_earth.csv``, or ``--campaign``'s bench JSON where
+  no table is given or found; and the bench validation's 132 N case): a bed that avalanched when tilted, a run that finished (with its
   deepest grain-geom overlap), and the edges the plugin refuses (clipping, the box floor)
   where they were met. Cells not run are left blank: the DEM has no closed-form domain.
 
@@ -79,9 +80,36 @@ def dem_points(campaign: Path) -> list[dict]:
             else:
                 pts.append({"slope_deg": c["slope_deg"], "load_N": c["peak_load_N"], "state": "ok",
                             "max_geom_depth_ratio": c.get("max_geom_depth_ratio")})
-    # the bench validation's high-load case (tests/test_bench_validation.py): no clipping at 132 N
-    pts.append({"slope_deg": 0.0, "load_N": 132.0, "state": "ok", "max_geom_depth_ratio": 0.150,
-                "source": "test_no_particle_centre_enters_a_gripper_geom_up_to_132N"})
+    return pts + [HIGH_LOAD_POINT]
+
+
+#: the bench validation's high-load case (tests/test_bench_validation.py): no clipping at 132 N
+HIGH_LOAD_POINT = {"slope_deg": 0.0, "load_N": 132.0, "state": "ok", "max_geom_depth_ratio": 0.150,
+                   "source": "test_no_particle_centre_enters_a_gripper_geom_up_to_132N"}
+
+
+def sweep_points(table: Path) -> list[dict]:
+    """The DEM campaign table's slow-entry cases (the defaults' ensembles): a slope whose every
+    bed kept flowing is a slope failure; a standing one is ok at 66 N and at the highest load
+    its mean curve reaches, with the deepest grain-geom overlap of its rows."""
+    from sinkenv.campaign_table import read_results
+    from sinkenv.distilled import campaign_cases
+
+    rows = read_results(table)
+    pts = []
+    for c in campaign_cases(rows):
+        if c["entry"] != "slow" or abs(c["gravity"] - 9.81) > 1e-9 or c["soil"] != "toyoura":
+            continue
+        if c["failed"]:
+            pts += [{"slope_deg": c["slope_deg"], "load_N": w, "state": "slope failure"}
+                    for w in (66.0, 99.0)]
+            continue
+        depth = max(float(r["max_geom_depth_ratio"]) for r in rows
+                    if r["status"] == "ok" and r["entry"] == "slow"
+                    and float(r["slope_deg"]) == c["slope_deg"] and r["max_geom_depth_ratio"])
+        top = float(max(c["curve"]["load_N"]))
+        pts += [{"slope_deg": c["slope_deg"], "load_N": w, "state": "ok",
+                 "max_geom_depth_ratio": depth, "source": str(table)} for w in (66.0, top)]
     return pts
 
 
@@ -111,11 +139,18 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--plot", type=Path, default=HERE / "results" / "failure_map.png")
     ap.add_argument("--json", type=Path, default=HERE / "results" / "failure_map.json")
-    ap.add_argument("--campaign", type=Path, default=HERE / "results" / "bench_campaign.json")
+    ap.add_argument("--campaign", type=Path, default=HERE / "results" / "bench_campaign.json",
+                    help="a bench JSON of DEM cases, used where no --sweep table is found")
+    ap.add_argument("--sweep", type=Path,
+                    default=HERE / "results" / "campaign_toyoura_earth.csv",
+                    help="the DEM campaign table whose slow-entry cases go on the dem panel")
     args = ap.parse_args(argv)
     warnings.simplefilter("ignore", OutOfRangeWarning)
     grids = {b: [[classify(b, s, w) for s in SLOPES] for w in LOADS] for b in ("bekker", "rft")}
-    dem = dem_points(args.campaign)
+    if args.sweep and args.sweep.is_file():
+        dem = sweep_points(args.sweep) + [HIGH_LOAD_POINT]
+    else:
+        dem = dem_points(args.campaign)
     old = json.loads(args.json.read_text()) if args.json.is_file() else {}
     runs = {f"{p['slope_deg']:g}|{p['load_N']:g}": p for p in old.get("rft_runs", [])}
     rft = rft_points(runs)
