@@ -310,10 +310,11 @@ class DistilledSinkage:
 
     # -- evaluation ---------------------------------------------------------------------------
     @staticmethod
-    def _bounded(name: str, value: float, lo: float, hi: float, unit: str) -> float:
-        """``value`` clipped into [lo, hi]: a warning within :data:`WARN_MARGIN` of the domain's
-        width past a bound (of the bound itself where the domain is one value), a ValueError
-        naming the bound further."""
+    def _bounded(name: str, value: float, lo: float, hi: float, unit: str,
+                 warn: bool = True) -> float:
+        """``value`` clipped into [lo, hi]: a warning (unless ``warn`` is False) within
+        :data:`WARN_MARGIN` of the domain's width past a bound (of the bound itself where the
+        domain is one value), a ValueError naming the bound further."""
         if lo <= value <= hi:
             return value
         if not math.isfinite(value):
@@ -326,29 +327,33 @@ class DistilledSinkage:
             raise ValueError(f"{name} = {value:g} {unit} is outside the campaign's domain "
                              f"[{lo:g}, {hi:g}] {unit} by more than {100 * WARN_MARGIN:.0f} % "
                              f"(bound {bound:g} {unit})")
-        warnings.warn(f"{name} = {value:g} {unit} is past the campaign's bound {bound:g} {unit} "
-                      f"(within {100 * WARN_MARGIN:.0f} %): the value at the bound is used",
-                      stacklevel=4)
+        if warn:
+            warnings.warn(f"{name} = {value:g} {unit} is past the campaign's bound {bound:g} "
+                          f"{unit} (within {100 * WARN_MARGIN:.0f} %): the value at the bound is "
+                          "used", stacklevel=4)
         return bound
 
     def sinkage(self, load: float, slope_deg: float, gravity: float = EARTH_G,
-                speed: float = 0.0, soil: str = "toyoura") -> tuple[float, float, bool]:
+                speed: float = 0.0, soil: str = "toyoura",
+                check: bool = True) -> tuple[float, float, bool]:
         """(sinkage m, its 95 % half-width m, slope failed) of one footstep: ``load`` N on
         ``slope_deg``, under ``gravity`` m/s^2, at entry ``speed`` (0 the bench's slow entry,
-        1 its fast one; linear between), zero at the planet's preload (5 N x g / 9.81)."""
-        speed = self._bounded("speed", float(speed), 0.0, 1.0, "")
+        1 its fast one; linear between), zero at the planet's preload (5 N x g / 9.81).
+        ``check=False``: no warning near the domain's bounds (a caller that checked its whole
+        range once, :meth:`check_domain`); a value far outside is refused either way."""
+        speed = self._bounded("speed", float(speed), 0.0, 1.0, "", check)
         if speed <= 0.0:
-            z, u, failed = self._entry_value(load, slope_deg, gravity, soil, "slow")
+            z, u, failed = self._entry_value(load, slope_deg, gravity, soil, "slow", check)
         elif speed >= 1.0:
-            z, u, failed = self._entry_value(load, slope_deg, gravity, soil, "fast")
+            z, u, failed = self._entry_value(load, slope_deg, gravity, soil, "fast", check)
         else:
-            z0, u0, f0 = self._entry_value(load, slope_deg, gravity, soil, "slow")
-            z1, u1, f1 = self._entry_value(load, slope_deg, gravity, soil, "fast")
+            z0, u0, f0 = self._entry_value(load, slope_deg, gravity, soil, "slow", check)
+            z1, u1, f1 = self._entry_value(load, slope_deg, gravity, soil, "fast", check)
             failed = f0 or f1
             z, u = (1 - speed) * z0 + speed * z1, (1 - speed) * u0 + speed * u1
         return (math.nan, math.nan, True) if failed else (1e-3 * z, 1e-3 * u, False)
 
-    def _entry_value(self, load, slope_deg, gravity, soil, entry):
+    def _entry_value(self, load, slope_deg, gravity, soil, entry, warn=True):
         gs = self._gs.get((soil, entry))
         if gs is None:
             if soil not in self._soils:
@@ -358,7 +363,7 @@ class DistilledSinkage:
             raise ValueError(f"speed: the campaign holds the {' and '.join(held)} entry of "
                              f"{soil} only, so the speed must be {speed} (the env: give "
                              f"step_speed_range to match)")
-        g = self._bounded("gravity", float(gravity), gs[0], gs[-1], "m/s^2")
+        g = self._bounded("gravity", float(gravity), gs[0], gs[-1], "m/s^2", warn)
         f_star = float(load) / peak_load(g)
         slope = float(slope_deg)
         m = c = 0.0
@@ -368,17 +373,17 @@ class DistilledSinkage:
                 if slope >= sheet.fail_from_deg:
                     return math.nan, math.nan, True
                 s = self._bounded("slope_deg", slope, sheet.campaign_slopes[0],
-                                  sheet.fail_from_deg, "deg")
-                if s > sheet.campaign_slopes[-1]:  # between the last standing and the failure
+                                  sheet.fail_from_deg, "deg", warn)
+                if warn and s > sheet.campaign_slopes[-1]:  # past the last standing slope
                     warnings.warn(f"slope_deg = {slope:g} deg is past the campaign's last "
                                   f"standing slope {sheet.campaign_slopes[-1]:g} deg (it fails "
                                   f"from {sheet.fail_from_deg:g}): the value at "
                                   f"{sheet.campaign_slopes[-1]:g} deg is used", stacklevel=3)
             else:
                 s = self._bounded("slope_deg", slope, sheet.campaign_slopes[0],
-                                  sheet.campaign_slopes[-1], "deg")
+                                  sheet.campaign_slopes[-1], "deg", warn)
             f = self._bounded("load / planet's bench peak", f_star, sheet.f_star[0],
-                              sheet.f_star[-1], "")
+                              sheet.f_star[-1], "", warn)
             mk, ck = _bilinear(sheet, s, f)
             m += w * mk
             c += w * (ck if ck == ck else 0.0)
@@ -450,6 +455,13 @@ class DistilledSinkage:
                                      f"slopes [{sheet.slopes[0]:g}, {top:g}] deg for {soil} "
                                      f"({entry} entry; no slope failure was seen in its "
                                      f"campaign), got {tuple(slope_range)}")
+                standing = sheet.campaign_slopes[-1]
+                if sheet.fail_from_deg is not None and slope_range[1] > standing + 1e-9:
+                    warnings.warn(f"{n['slope_range']} {tuple(slope_range)} reaches past the "
+                                  f"distilled model's last standing slope {standing:g} deg for "
+                                  f"{soil} ({entry} entry; it fails from "
+                                  f"{sheet.fail_from_deg:g}): steps between take the "
+                                  f"{standing:g}-deg sinkage", stacklevel=3)
                 lo, hi = (x / peak_load(g) for x in load_range)
                 if lo < sheet.f_star[0] - 1e-9 or hi > sheet.f_star[-1] + 1e-9:
                     raise ValueError(f"{n['load']} {load_range[0]:.3g} to {load_range[1]:.3g} N "

@@ -179,6 +179,12 @@ def test_slope_failure_comes_from_the_campaign():
     assert failed is False and z32 == m.sinkage(66.0, 30.0, soil="toyoura")[0]
     assert m.sinkage(66.0, 33.0, soil="toyoura")[2] is True  # past the midpoint 32.5
     assert m.sinkage(66.0, 40.0, soil="toyoura")[2] is True
+    # a caller that checked its range once (the env) asks quietly, and is told once
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert m.sinkage(66.0, 32.0, soil="toyoura", check=False)[0] == z32
+    with pytest.warns(UserWarning, match=r"slope_range \(0, 40\) reaches past .* 30 deg"):
+        m.check_domain("toyoura", [9.81], (0, 40), (60.0, 70.0), (0.0, 0.0))
 
 
 def test_outside_the_domain_it_warns_near_a_bound_and_refuses_beyond(model):

@@ -101,7 +101,7 @@ class _FastSinkage:
             self.check = None  # the env checks the campaign's domain when it is made
 
             def mm(load, slope, g, speed):
-                z, _, failed = model.sinkage(load, slope, g, speed, soil)
+                z, _, failed = model.sinkage(load, slope, g, speed, soil, check=False)
                 return math.inf if failed else 1e3 * z
 
             def row(load, slopes, g):
@@ -392,6 +392,10 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         # -- sinkage models (no MuJoCo here: bench backends run only when stepped) --------
         self._bekker = backend == "bekker"
         self._lookup = backend == "distilled"  # microseconds, no simulation
+        if self._lookup:  # its domain was checked above, once: no warning per step
+            from sinkenv.distilled import load_distilled
+
+            self._distilled = load_distilled()
         self._models = {s: _FastSinkage(nominal, s) for s in SOIL_CHOICES}
         self._nominal_mm = self._models["toyoura"].mm
         self._nominal_row = self._models["toyoura"].slow_row_mm
@@ -552,12 +556,14 @@ class GripperSinkageEnv(gym.Env, EzPickle):
             model = self._model
             failed = model.fails(slope)
             z = math.inf if failed else 1e3 * model.sinkage(load, slope, g, speed, check=False)
+        elif self._lookup:
+            z_m, u_m, failed = self._distilled.sinkage(load, slope, g, speed, self._soil,
+                                                       check=False)
+            z, unc = (math.inf, math.nan) if failed else (1e3 * z_m, 1e3 * u_m)
         else:
             fs = self._footstep(self._soil).footstep(load, slope, g, speed)
             failed = fs.failed
-            # a simulation's wall time; microseconds of a lookup are noise, and would make the
-            # step's info differ between two runs of the same seed (the env checker's test)
-            wall = 0.0 if self._lookup else fs.wall_s
+            wall = fs.wall_s  # a simulation's wall time
             z = math.inf if failed else 1e3 * fs.sinkage_m
             unc = 1e3 * fs.uncertainty_m
         self._t += 1
