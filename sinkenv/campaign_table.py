@@ -40,6 +40,11 @@ LATER_COLUMNS = ("footprint_mm", "peak_load_N", "runout_diameters", "code_versio
                  "numba_target")
 
 
+def version_of(row: dict) -> str:
+    """The code version a row records (``"unknown"`` for rows written before the column)."""
+    return row.get("code_version") or "unknown"
+
+
 class MixedVersionsError(ValueError):
     """A results table would hold rows of two code versions (their figures are not comparable:
     another code gives the chaotic DEM another history, and may change the physics)."""
@@ -148,7 +153,7 @@ def check_one_version(rows: list[dict], path: Path, version: str | None = None) 
     certificates (:func:`read_certificates`) show equal to ``version`` are of the same
     version for this purpose."""
     version = version or code_version()
-    theirs = sorted({r.get("code_version") or "unknown" for r in rows}
+    theirs = sorted({version_of(r) for r in rows}
                     - equivalent_versions(version, read_certificates(path)))
     if theirs:
         raise MixedVersionsError(
@@ -180,7 +185,7 @@ def read_campaign(paths) -> tuple[list[dict], str]:
         if not got:
             raise ValueError(f"sweep {p} holds no finished rows")
         rows += got
-        versions |= {r.get("code_version") or "unknown" for r in got}
+        versions |= {version_of(r) for r in got}
         certificates += read_certificates(Path(p))
     first = sorted(versions)[0]
     if not versions <= equivalent_versions(first, certificates):
@@ -256,7 +261,7 @@ def datasheet(rows: list[dict], path: Path, commit: str | None = None,
     case's fields and ``key``), when it is known; the command then makes all of it."""
     path = Path(path)
     status = {s: [r for r in rows if r["status"] == s] for s in STATUSES}
-    counts = Counter(r.get("code_version") or "unknown" for r in rows)
+    counts = Counter(version_of(r) for r in rows)
     versions = (sorted(counts) if len(counts) < 2
                 else [f"{v} ({n} rows)" for v, n in sorted(counts.items())])
     wall = sum(float(r["wall_s"]) for r in rows if r.get("wall_s") not in (None, "")

@@ -283,10 +283,8 @@ def _stale_scatter_note(rec: dict, root: Path | None = None) -> str | None:
 
 
 def _cmd_chart(args: argparse.Namespace) -> int:
-    from sinkenv.chart import run_chart
+    from sinkenv.chart import default_settings, dem_settings, run_chart
     from sinkenv.plots import plot_cost_error
-
-    from sinkenv.chart import default_settings, dem_settings
 
     tables = []
     for item in args.campaign or []:

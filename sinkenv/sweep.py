@@ -46,7 +46,7 @@ from pathlib import Path
 from sinkenv.campaign_table import (COLUMNS, OTHER_BED, bed_fingerprints, bed_of, bed_targets,
                                     check_one_version, other_beds_path, peak_factor_of,
                                     read_other_beds, read_results, runout_from_message,
-                                    write_datasheet, write_results)
+                                    version_of, write_datasheet, write_results)
 from sinkenv.io import code_version, git_commit
 
 
@@ -521,7 +521,7 @@ def recertify(path: Path, keys: list[str] | None = None, rerun_errors: bool = Fa
     new = code_version(scopes.pop())
     certificates = read_certificates(path)
     same = equivalent_versions(new, certificates)
-    old_versions = sorted({r.get("code_version") or "unknown" for r in rows} - same)
+    old_versions = sorted({version_of(r) for r in rows} - same)
     if not old_versions:
         raise ValueError(f"every row of {path} is of this code version ({new}) or certified "
                          "equal to it: nothing to recertify")
@@ -531,11 +531,11 @@ def recertify(path: Path, keys: list[str] | None = None, rerun_errors: bool = Fa
         raise ValueError(f"{path} holds rows of {len(old_versions)} other versions not certified "
                          f"equal ({', '.join(old_versions)}): recertify one table of one "
                          "version at a time")
-    latest = max((r for r in rows if (r.get("code_version") or "unknown") in old_versions),
+    latest = max((r for r in rows if version_of(r) in old_versions),
                  key=lambda r: r.get("finished_at") or "")
-    old = latest.get("code_version") or "unknown"
-    old_rows = [r for r in rows if (r.get("code_version") or "unknown") == old]
-    errors_of_class = [r for r in rows if (r.get("code_version") or "unknown") in old_versions
+    old = version_of(latest)
+    old_rows = [r for r in rows if version_of(r) == old]
+    errors_of_class = [r for r in rows if version_of(r) in old_versions
                        and r["status"] == "error"]
     by_key = {r["key"]: r for r in old_rows}
     if keys:
