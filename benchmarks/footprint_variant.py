@@ -3,10 +3,10 @@
     python benchmarks/footprint_variant.py [--dashpot-divisor D] [--hinge-factor F]
         [--slider-factor F] [--sliding-friction MU --rolling-friction MU_R]
         [--tool-friction MU] [--tool-rolling-friction MU_R] [--peak-factor 1]
-        [--time-compression K] [--slope 0] [--entry slow] [--seed 0] [--offset-mm 0]
-        [--json PATH]
+        [--opening-limit DEG] [--time-compression K] [--slope 0] [--entry slow] [--seed 0]
+        [--offset-mm 0] [--json PATH]
 
-Four questions of docs/validation.md, each a one-footprint diagnostic (bed ``--seed``, offset
+Five questions of docs/validation.md, each a one-footprint diagnostic (bed ``--seed``, offset
 ``--offset-mm``, the cached bed prepared as always; only the run is changed, except for the
 grains' friction, which makes beds of their own):
 
@@ -35,6 +35,10 @@ grains' friction, which makes beds of their own):
   change (a tool :class:`~sinkenv.dem.Material`, the grains' with these coefficients, so the
   contact stiffness is the same). 0.35 stands for a smooth polymer finger, an assumption
   ("The fingers' friction against the sand").
+- ``--opening-limit DEG``: the phalanx hinges' opening stop, degrees past the relaxed pose
+  (the design's ``phalanx_range`` starts at -15; 0: a finger cannot open past relaxed, as
+  one held open by its tension springs against a stop would be). Set on the compiled model's
+  32 hinge ranges before the run ("The fingers' opening stop").
 
 ``--peak-factor 1.5`` runs the curve to 99 N, as the campaign's rows do, so a variant of bed
 ``--seed`` and footprint ``--offset-mm`` pairs with the campaign's row of the same bed and
@@ -55,6 +59,8 @@ from sinkenv.io import provenance, write_json_atomic
 #: each factor's flag and allowed range
 RANGES = {"--dashpot-divisor": (0.01, 100.0), "--hinge-factor": (0.05, 20.0),
           "--slider-factor": (0.05, 20.0)}
+#: the phalanx hinges' opening stop, deg from relaxed (default None: the design's)
+OPENING_LIMIT = (-45.0, 0.0)
 #: the grains' friction coefficients (default None: the model's)
 FRICTIONS = {"--sliding-friction": (0.05, 2.0), "--rolling-friction": (0.0, 2.0)}
 #: the gripper's friction against the grains (default None: the grains' own)
@@ -81,6 +87,17 @@ def scale_fingers(bench, hinge_factor: float, slider_factor: float) -> None:
     ix = GripperIndex.of(bench.model)
     bench.model.jnt_stiffness[ix.hinge_joints] *= hinge_factor
     bench.model.jnt_stiffness[ix.slider_joints] *= slider_factor
+
+
+def set_opening_limit(bench, limit_deg: float | None) -> None:
+    """The phalanx hinges' opening stop of ``bench`` (before it runs) at ``limit_deg`` from the
+    relaxed pose (negative opens; None keeps the design's); the closing stop is kept."""
+    if limit_deg is None:
+        return
+    from sinkenv.model import GripperIndex
+
+    ix = GripperIndex.of(bench.model)
+    bench.model.jnt_range[ix.hinge_joints, 0] = math.radians(limit_deg)
 
 
 def with_friction(mat, sliding: float | None, rolling: float | None):
@@ -119,7 +136,8 @@ def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
         dashpot_divisor: float = 1.0, hinge_factor: float = 1.0,
         slider_factor: float = 1.0, sliding_friction: float | None = None,
         rolling_friction: float | None = None, tool_friction: float | None = None,
-        tool_rolling_friction: float | None = None, peak_factor: float = 1.0) -> dict:
+        tool_rolling_friction: float | None = None, peak_factor: float = 1.0,
+        opening_limit: float | None = None) -> dict:
     import numpy as np
 
     from sinkenv.bench import BenchCase, DEMSettings
@@ -139,6 +157,7 @@ def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
     bench, protocol = case.prepare(False, 1e-3 * offset_mm, seed,
                                    **({} if tool is None else {"tool_material": tool}))
     scale_fingers(bench, hinge_factor, slider_factor)
+    set_opening_limit(bench, opening_limit)
     result = case.execute(bench, protocol)
     ix = GripperIndex.of(bench.model)
     q = lambda j: float(bench.data.qpos[bench.model.jnt_qposadr[j]])  # noqa: E731
@@ -149,6 +168,7 @@ def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
             "hinge_factor": hinge_factor, "slider_factor": slider_factor,
             "sliding_friction": sliding_friction, "rolling_friction": rolling_friction,
             "tool_friction": tool_friction, "tool_rolling_friction": tool_rolling_friction,
+            "opening_limit_deg": opening_limit, "packing_bulk": result.extras.get("packing_bulk"),
             "peak_load_N": float(case.peak_N), "sinkage_mm": at_bench_peak,
             "sinkage_at_peak_mm": 1e3 * result.sinkage_m, "wall_s": time.perf_counter() - wall,
             "slider_mm": [1e3 * q(j) for j in ix.slider_joints],
@@ -168,6 +188,8 @@ def main(argv=None) -> None:
         ap.add_argument(flag, type=float, default=1.0)
     for flag in (*FRICTIONS, *TOOL_FRICTIONS):
         ap.add_argument(flag, type=float, default=None)
+    ap.add_argument("--opening-limit", type=float, default=None,
+                    help="the phalanx hinges' opening stop, deg from relaxed (design: -15)")
     ap.add_argument("--peak-factor", type=float, default=1.0,
                     help="the curve's peak, x the bench's 66 N (1.5: the campaign's rows)")
     ap.add_argument("--time-compression", type=float, default=5.0)
@@ -178,18 +200,19 @@ def main(argv=None) -> None:
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     for flag, (lo, hi) in {**RANGES, **FRICTIONS, **TOOL_FRICTIONS,
-                           "--peak-factor": (1.0, 3.0)}.items():
+                           "--peak-factor": (1.0, 3.0), "--opening-limit": OPENING_LIMIT}.items():
         v = getattr(a, flag[2:].replace("-", "_"))  # a friction left out is None: the model's
         if v is not None and not lo <= v <= hi:
             ap.error(f"{flag} must be in [{lo:g}, {hi:g}], got {v:g}")
     r = run(a.slope, a.entry, a.time_compression, a.seed, a.offset_mm, a.dashpot_divisor,
             a.hinge_factor, a.slider_factor, a.sliding_friction, a.rolling_friction,
-            a.tool_friction, a.tool_rolling_friction, a.peak_factor)
+            a.tool_friction, a.tool_rolling_friction, a.peak_factor, a.opening_limit)
     print(f"{a.slope:g} deg, {a.entry}, x{a.time_compression:g}, bed {a.seed}, x "
           f"{a.offset_mm:+g} mm; dashpots / {a.dashpot_divisor:g}, hinges x{a.hinge_factor:g}, "
           f"slides x{a.slider_factor:g}, grain friction {_or_model(a.sliding_friction)} / "
           f"{_or_model(a.rolling_friction)}, gripper friction {_or_model(a.tool_friction)} / "
-          f"{_or_model(a.tool_rolling_friction)}: {r['sinkage_mm']:.2f} mm at 66 N; proximal hinges "
+          f"{_or_model(a.tool_rolling_friction)}, opening stop {_or_model(a.opening_limit)} deg: "
+          f"{r['sinkage_mm']:.2f} mm at 66 N; proximal hinges "
           f"{', '.join(f'{d:.1f}' for d in r['hinge_deg'][::4])} deg; wall {r['wall_s']:.0f} s")
     if a.json:
         write_json_atomic(a.json, r)

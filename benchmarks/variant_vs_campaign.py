@@ -4,11 +4,13 @@ campaign's rows of the same bed, footprint, slope and entry, at 66 N.
     python benchmarks/variant_vs_campaign.py benchmarks/results/tool_friction/*.json
         [--table benchmarks/results/campaign_toyoura_earth.csv] [--json PATH]
 
-A variant pairs with a row only where the row's bed is the one the variant ran on: both
-compiled for the campaign's pinned target (``numba_target`` ``x86-64-v3``; a variant run
-under ``benchmarks/campaign_tranches.sh``'s ``pinned`` environment and cache). A row of
-another target is another realization of the bed's seed: the variant is then listed against
-the case's mean over beds, unpaired. Prints, per variant, the table's value, the variant's,
+A variant pairs with a row only where the row's bed is the one the variant ran on: the same
+bed fingerprint (``packing_bulk``, the bed's packing to the last bit; recorded by variants
+from 2026-12-24 on), or for an older variant without it, both compiled for the campaign's
+pinned target (``numba_target`` ``x86-64-v3``; a variant run under
+``benchmarks/campaign_tranches.sh``'s ``pinned`` environment and cache). A row of another
+realization of the bed's seed (another CPU target) is another bed: the variant is then listed
+against the case's mean over beds, unpaired. Prints, per variant, the table's value, the variant's,
 and their difference in per cent; then each slope's paired mean.
 """
 from __future__ import annotations
@@ -36,7 +38,7 @@ def compare(variants: list[dict], rows: list[dict], load: float) -> list[dict]:
         key = (float(v["slope_deg"]), v["entry"], int(v["seed"]), float(v["offset_mm"]))
         same = [r for r in ok if (float(r["slope_deg"]), r["entry"], int(r["seed"]),
                                   float(r["footprint_mm"])) == key]
-        pinned = [r for r in same if r.get("numba_target") == PINNED]
+        pinned = [r for r in same if same_bed(v, r)]
         entry = {"slope_deg": key[0], "entry": key[1], "seed": key[2], "offset_mm": key[3],
                  "variant_mm": float(v["sinkage_mm"]), "changes": _changes(v)}
         if pinned:
@@ -50,12 +52,22 @@ def compare(variants: list[dict], rows: list[dict], load: float) -> list[dict]:
     return sorted(out, key=lambda e: (e["changes"], e["slope_deg"], e["seed"], e["offset_mm"]))
 
 
+def same_bed(variant: dict, row: dict) -> bool:
+    """Whether a table row ran on the variant's bed: equal ``packing_bulk`` where the variant
+    recorded it, else the row compiled for the pinned target."""
+    pack = variant.get("packing_bulk")
+    if pack is not None:
+        return bool(row.get("packing_bulk")) and float(row["packing_bulk"]) == float(pack)
+    return row.get("numba_target") == PINNED
+
+
 def _changes(v: dict) -> str:
     """What a variant changed, as its flags would say it ("none": the model as it is)."""
     parts = [f"{k} {v[k]:g}" for k in ("dashpot_divisor", "hinge_factor", "slider_factor")
              if v.get(k, 1.0) != 1.0]
     parts += [f"{k} {v[k]:g}" for k in ("sliding_friction", "rolling_friction", "tool_friction",
-                                        "tool_rolling_friction") if v.get(k) is not None]
+                                        "tool_rolling_friction", "opening_limit_deg")
+              if v.get(k) is not None]
     return ", ".join(parts) or "none"
 
 

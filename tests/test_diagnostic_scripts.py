@@ -82,8 +82,28 @@ def test_the_gripper_friction_changes_the_grain_gripper_contact_only():
     assert (b.e_eff, b.g_eff, b.cn, b.ct, b.cr) == (a.e_eff, a.g_eff, a.cn, a.ct, a.cr)
 
 
+def test_the_opening_limit_moves_the_hinges_opening_stop_only():
+    import math
+
+    from sinkenv.bench.simulation import GripperBench
+    from sinkenv.model import GripperIndex
+
+    variant = load_script("benchmarks/footprint_variant.py")
+    plain, stopped = GripperBench(), GripperBench()
+    variant.set_opening_limit(stopped, 0.0)
+    ix = GripperIndex.of(plain.model)
+    r0, r1 = plain.model.jnt_range, stopped.model.jnt_range
+    assert r0[ix.hinge_joints, 0] == pytest.approx(math.radians(-15.0))  # the design's
+    np.testing.assert_array_equal(r1[ix.hinge_joints, 0], 0.0)
+    np.testing.assert_array_equal(r1[ix.hinge_joints, 1], r0[ix.hinge_joints, 1])  # closing kept
+    rest = np.setdiff1d(np.arange(plain.model.njnt), ix.hinge_joints)
+    np.testing.assert_array_equal(r1[rest], r0[rest])
+    variant.set_opening_limit(plain, None)  # None: the design's
+    np.testing.assert_array_equal(plain.model.jnt_range, r0)
+
+
 @pytest.mark.parametrize("flag", ["--sliding-friction", "--rolling-friction", "--tool-friction",
-                                  "--tool-rolling-friction", "--peak-factor"])
+                                  "--tool-rolling-friction", "--peak-factor", "--opening-limit"])
 def test_a_friction_out_of_range_is_refused_by_name(flag, capsys):
     variant = load_script("benchmarks/footprint_variant.py")
     with pytest.raises(SystemExit):
@@ -118,3 +138,23 @@ def test_a_variant_pairs_only_with_the_row_of_its_own_bed_realization():
     assert pinned["changes"] == "tool_friction 0.35"
     # bed 0's rows are another target's realization: the variant meets the mean over beds
     assert not other["paired"] and other["table_mm"] == pytest.approx((18.0 + 21.0) / 2)
+
+
+def test_a_variant_with_its_bed_packing_pairs_by_the_packing_not_the_target():
+    import json
+
+    compare = load_script("benchmarks/variant_vs_campaign.py").compare
+
+    def row(x, sink, target, pack):
+        return {"slope_deg": "0.0", "entry": "slow", "seed": "1", "footprint_mm": str(x),
+                "status": "ok", "numba_target": target, "packing_bulk": pack,
+                "curve": json.dumps({"load_N": [0.0, 132.0], "sinkage_mm": [0.0, 2.0 * sink]})}
+
+    rows = [row(0.0, 12.0, "", "0.5301"), row(30.0, 13.0, "", "0.5301")]
+    variant = {"slope_deg": 0.0, "entry": "slow", "seed": 1, "offset_mm": 0.0,
+               "sinkage_mm": 11.4, "opening_limit_deg": 0.0}
+    same, = compare([dict(variant, packing_bulk=0.5301)], rows, 66.0)
+    assert same["paired"] and same["table_mm"] == pytest.approx(12.0)  # no target, same bed
+    assert same["changes"] == "opening_limit_deg 0"
+    other, = compare([dict(variant, packing_bulk=0.5302)], rows, 66.0)  # another realization
+    assert not other["paired"] and other["table_mm"] == pytest.approx(12.5)
