@@ -158,3 +158,24 @@ def test_a_variant_with_its_bed_packing_pairs_by_the_packing_not_the_target():
     assert same["changes"] == "opening_limit_deg 0"
     other, = compare([dict(variant, packing_bulk=0.5302)], rows, 66.0)  # another realization
     assert not other["paired"] and other["table_mm"] == pytest.approx(12.5)
+
+
+def test_the_rigid_floor_design_screen_builds_the_changed_design_and_restores_the_model():
+    import math
+
+    from sinkenv.bench.simulation import GripperBench
+    from sinkenv.gripper_design import DEFAULT_DESIGN
+    from sinkenv.model import GripperIndex
+
+    screen = load_script("benchmarks/rigid_floor_design.py")
+    assert screen.parse_setting("phalanx_range=0,40", DEFAULT_DESIGN) == ("phalanx_range", (0.0, 40.0))
+    assert screen.parse_setting("phalanx_stiffness=30", DEFAULT_DESIGN) == ("phalanx_stiffness", 30.0)
+    with pytest.raises(ValueError, match="phalanx_range"):  # the allowed names are listed
+        screen.parse_setting("phalanx_rnage=0,40", DEFAULT_DESIGN)
+    changed = DEFAULT_DESIGN.__class__(phalanx_range=(0.0, 40.0))
+    with screen.design_in_use(changed):
+        inside = GripperBench()
+    after = GripperBench()
+    hinges = GripperIndex.of(after.model).hinge_joints
+    np.testing.assert_allclose(inside.model.jnt_range[hinges], [[0.0, math.radians(40.0)]] * 32)
+    np.testing.assert_allclose(after.model.jnt_range[hinges, 0], math.radians(-15.0))
