@@ -3,7 +3,7 @@
     python benchmarks/footprint_variant.py [--dashpot-divisor D] [--hinge-factor F]
         [--slider-factor F] [--sliding-friction MU --rolling-friction MU_R]
         [--tool-friction MU] [--tool-rolling-friction MU_R] [--peak-factor 1]
-        [--opening-limit DEG] [--time-compression K] [--slope 0] [--entry slow] [--seed 0]
+        [--opening-limit DEG] [--stop-timeconst S] [--time-compression K] [--slope 0] [--entry slow] [--seed 0]
         [--offset-mm 0] [--json PATH]
 
 Five questions of docs/validation.md, each a one-footprint diagnostic (bed ``--seed``, offset
@@ -39,6 +39,10 @@ grains' friction, which makes beds of their own):
   (the design's ``phalanx_range`` starts at -15; 0: a finger cannot open past relaxed, as
   one held open by its tension springs against a stop would be). Set on the compiled model's
   32 hinge ranges before the run ("The fingers' opening stop").
+  ``--stop-timeconst S``: the hinges' joint-limit time constant (the design's
+  ``limit_timeconst``, 2 ms, makes a soft stop: with the phalanges' small inertia the
+  limit's restoring torque is of the order of the hinge spring's, and a loaded finger runs
+  4 to 6 degrees past it; 0.5 ms holds it within 1). MuJoCo keeps it at least 2 steps.
 
 ``--peak-factor 1.5`` runs the curve to 99 N, as the campaign's rows do, so a variant of bed
 ``--seed`` and footprint ``--offset-mm`` pairs with the campaign's row of the same bed and
@@ -61,6 +65,8 @@ RANGES = {"--dashpot-divisor": (0.01, 100.0), "--hinge-factor": (0.05, 20.0),
           "--slider-factor": (0.05, 20.0)}
 #: the phalanx hinges' opening stop, deg from relaxed (default None: the design's)
 OPENING_LIMIT = (-45.0, 0.0)
+#: the phalanx hinges' joint-limit time constant, s (default None: the design's)
+STOP_TIMECONST = (1e-5, 0.05)
 #: the grains' friction coefficients (default None: the model's)
 FRICTIONS = {"--sliding-friction": (0.05, 2.0), "--rolling-friction": (0.0, 2.0)}
 #: the gripper's friction against the grains (default None: the grains' own)
@@ -100,6 +106,17 @@ def set_opening_limit(bench, limit_deg: float | None) -> None:
     bench.model.jnt_range[ix.hinge_joints, 0] = math.radians(limit_deg)
 
 
+def set_stop_timeconst(bench, timeconst: float | None) -> None:
+    """The phalanx hinges' joint-limit time constant of ``bench`` (before it runs), s (None
+    keeps the design's); the damping ratio is kept."""
+    if timeconst is None:
+        return
+    from sinkenv.model import GripperIndex
+
+    ix = GripperIndex.of(bench.model)
+    bench.model.jnt_solref[ix.hinge_joints, 0] = timeconst
+
+
 def with_friction(mat, sliding: float | None, rolling: float | None):
     """``mat`` with this sliding and rolling friction (None keeps its own)."""
     if sliding is not None:
@@ -137,7 +154,7 @@ def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
         slider_factor: float = 1.0, sliding_friction: float | None = None,
         rolling_friction: float | None = None, tool_friction: float | None = None,
         tool_rolling_friction: float | None = None, peak_factor: float = 1.0,
-        opening_limit: float | None = None) -> dict:
+        opening_limit: float | None = None, stop_timeconst: float | None = None) -> dict:
     import numpy as np
 
     from sinkenv.bench import BenchCase, DEMSettings
@@ -158,6 +175,7 @@ def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
                                    **({} if tool is None else {"tool_material": tool}))
     scale_fingers(bench, hinge_factor, slider_factor)
     set_opening_limit(bench, opening_limit)
+    set_stop_timeconst(bench, stop_timeconst)
     result = case.execute(bench, protocol)
     ix = GripperIndex.of(bench.model)
     q = lambda j: float(bench.data.qpos[bench.model.jnt_qposadr[j]])  # noqa: E731
@@ -168,7 +186,9 @@ def run(slope: float, entry: str, k: float, seed: int, offset_mm: float,
             "hinge_factor": hinge_factor, "slider_factor": slider_factor,
             "sliding_friction": sliding_friction, "rolling_friction": rolling_friction,
             "tool_friction": tool_friction, "tool_rolling_friction": tool_rolling_friction,
-            "opening_limit_deg": opening_limit, "packing_bulk": result.extras.get("packing_bulk"),
+            "opening_limit_deg": opening_limit, "stop_timeconst_s": stop_timeconst,
+            "max_limit_violation_deg": math.degrees(result.max_limit_violation_rad),
+            "packing_bulk": result.extras.get("packing_bulk"),
             "peak_load_N": float(case.peak_N), "sinkage_mm": at_bench_peak,
             "sinkage_at_peak_mm": 1e3 * result.sinkage_m, "wall_s": time.perf_counter() - wall,
             "slider_mm": [1e3 * q(j) for j in ix.slider_joints],
@@ -190,6 +210,8 @@ def main(argv=None) -> None:
         ap.add_argument(flag, type=float, default=None)
     ap.add_argument("--opening-limit", type=float, default=None,
                     help="the phalanx hinges' opening stop, deg from relaxed (design: -15)")
+    ap.add_argument("--stop-timeconst", type=float, default=None,
+                    help="the phalanx hinges' joint-limit time constant, s (design: 0.002)")
     ap.add_argument("--peak-factor", type=float, default=1.0,
                     help="the curve's peak, x the bench's 66 N (1.5: the campaign's rows)")
     ap.add_argument("--time-compression", type=float, default=5.0)
@@ -200,18 +222,21 @@ def main(argv=None) -> None:
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     for flag, (lo, hi) in {**RANGES, **FRICTIONS, **TOOL_FRICTIONS,
-                           "--peak-factor": (1.0, 3.0), "--opening-limit": OPENING_LIMIT}.items():
+                           "--peak-factor": (1.0, 3.0), "--opening-limit": OPENING_LIMIT,
+                           "--stop-timeconst": STOP_TIMECONST}.items():
         v = getattr(a, flag[2:].replace("-", "_"))  # a friction left out is None: the model's
         if v is not None and not lo <= v <= hi:
             ap.error(f"{flag} must be in [{lo:g}, {hi:g}], got {v:g}")
     r = run(a.slope, a.entry, a.time_compression, a.seed, a.offset_mm, a.dashpot_divisor,
             a.hinge_factor, a.slider_factor, a.sliding_friction, a.rolling_friction,
-            a.tool_friction, a.tool_rolling_friction, a.peak_factor, a.opening_limit)
+            a.tool_friction, a.tool_rolling_friction, a.peak_factor, a.opening_limit,
+            a.stop_timeconst)
     print(f"{a.slope:g} deg, {a.entry}, x{a.time_compression:g}, bed {a.seed}, x "
           f"{a.offset_mm:+g} mm; dashpots / {a.dashpot_divisor:g}, hinges x{a.hinge_factor:g}, "
           f"slides x{a.slider_factor:g}, grain friction {_or_model(a.sliding_friction)} / "
           f"{_or_model(a.rolling_friction)}, gripper friction {_or_model(a.tool_friction)} / "
-          f"{_or_model(a.tool_rolling_friction)}, opening stop {_or_model(a.opening_limit)} deg: "
+          f"{_or_model(a.tool_rolling_friction)}, opening stop {_or_model(a.opening_limit)} deg, stop time constant "
+          f"{_or_model(a.stop_timeconst)} s: "
           f"{r['sinkage_mm']:.2f} mm at 66 N; proximal hinges "
           f"{', '.join(f'{d:.1f}' for d in r['hinge_deg'][::4])} deg; wall {r['wall_s']:.0f} s")
     if a.json:

@@ -66,7 +66,8 @@ def _changes(v: dict) -> str:
     parts = [f"{k} {v[k]:g}" for k in ("dashpot_divisor", "hinge_factor", "slider_factor")
              if v.get(k, 1.0) != 1.0]
     parts += [f"{k} {v[k]:g}" for k in ("sliding_friction", "rolling_friction", "tool_friction",
-                                        "tool_rolling_friction", "opening_limit_deg")
+                                        "tool_rolling_friction", "opening_limit_deg",
+                                        "stop_timeconst_s")
               if v.get(k) is not None]
     return ", ".join(parts) or "none"
 

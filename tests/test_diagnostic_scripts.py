@@ -82,7 +82,7 @@ def test_the_gripper_friction_changes_the_grain_gripper_contact_only():
     assert (b.e_eff, b.g_eff, b.cn, b.ct, b.cr) == (a.e_eff, a.g_eff, a.cn, a.ct, a.cr)
 
 
-def test_the_opening_limit_moves_the_hinges_opening_stop_only():
+def test_the_opening_limit_and_the_stop_time_constant_change_the_hinges_stops_only():
     import math
 
     from sinkenv.bench.simulation import GripperBench
@@ -100,10 +100,15 @@ def test_the_opening_limit_moves_the_hinges_opening_stop_only():
     np.testing.assert_array_equal(r1[rest], r0[rest])
     variant.set_opening_limit(plain, None)  # None: the design's
     np.testing.assert_array_equal(plain.model.jnt_range, r0)
+    variant.set_stop_timeconst(stopped, 5e-4)
+    s0, s1 = plain.model.jnt_solref, stopped.model.jnt_solref
+    np.testing.assert_array_equal(s1[ix.hinge_joints], [[5e-4, s0[ix.hinge_joints[0], 1]]] * 32)
+    np.testing.assert_array_equal(s1[rest], s0[rest])
 
 
 @pytest.mark.parametrize("flag", ["--sliding-friction", "--rolling-friction", "--tool-friction",
-                                  "--tool-rolling-friction", "--peak-factor", "--opening-limit"])
+                                  "--tool-rolling-friction", "--peak-factor", "--opening-limit",
+                                  "--stop-timeconst"])
 def test_a_friction_out_of_range_is_refused_by_name(flag, capsys):
     variant = load_script("benchmarks/footprint_variant.py")
     with pytest.raises(SystemExit):
