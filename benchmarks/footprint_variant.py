@@ -3,8 +3,8 @@
     python benchmarks/footprint_variant.py [--dashpot-divisor D] [--hinge-factor F]
         [--slider-factor F] [--sliding-friction MU --rolling-friction MU_R]
         [--tool-friction MU] [--tool-rolling-friction MU_R] [--peak-factor 1]
-        [--opening-limit DEG] [--stop-timeconst S] [--time-compression K] [--slope 0] [--entry slow] [--seed 0]
-        [--offset-mm 0] [--json PATH]
+        [--opening-limit DEG] [--stop-timeconst S] [--time-compression K] [--slope 0]
+        [--entry slow] [--seed 0] [--offset-mm 0] [--json PATH]
 
 Five questions of docs/validation.md, each a one-footprint diagnostic (bed ``--seed``, offset
 ``--offset-mm``, the cached bed prepared as always; only the run is changed, except for the
@@ -38,7 +38,7 @@ grains' friction, which makes beds of their own):
 - ``--opening-limit DEG``: the phalanx hinges' opening stop, degrees past the relaxed pose
   (the design's ``phalanx_range`` starts at -15; 0: a finger cannot open past relaxed, as
   one held open by its tension springs against a stop would be). Set on the compiled model's
-  32 hinge ranges before the run ("The fingers' opening stop").
+  32 hinge ranges before the run ("The fingers' geometry and their opening stop").
   ``--stop-timeconst S``: the hinges' joint-limit time constant (the design's
   ``limit_timeconst``, 2 ms, makes a soft stop: with the phalanges' small inertia the
   limit's restoring torque is of the order of the hinge spring's, and a loaded finger runs
