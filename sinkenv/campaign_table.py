@@ -385,7 +385,11 @@ def entries_section(rows: list[dict]) -> list[str]:
             "At the planet's bench peak (66 N x g / 9.81), paired by footprint (both entries run on "
             "the same beds and offsets): per bed the mean of its footprints' 100 (fast / slow - 1), "
             "then the mean over beds with its 95 % CI over beds "
-            "(`sinkenv.campaign_table.paired_difference`).", "",
+            "(`sinkenv.campaign_table.paired_difference`). A fast row is read where its rise "
+            "to the table's peak passes the bench peak, faster than the bench protocol's rise "
+            "that ends there: on the x5 Toyoura beds that reading is 4 % (flat) to 5 to 8 % "
+            "(5 to 20 deg) shallower than the bench protocol's fast entry "
+            "(docs/validation.md, \"The campaign's fast rows are read on a rise to 99 N\").", "",
             "| soil | gravity | slope, deg | beds | slow, mm | fast, mm | fast - slow, % of slow |",
             "|---|---|---|---|---|---|---|"] + out
 
