@@ -6,6 +6,13 @@ the campaign's fast rows (read at 66 N on a rise to 99 N), paired by footprint.
       NUMBA_NUM_THREADS=1 sinkenv bench --entry fast --slopes $slope --time-compression 5 \\
         --seeds $s --footprints-mm 0 --json benchmarks/results/fast_to_66/${slope}_fast_tc5_s${s}_x0.json
     done; done
+    # 5 to 20 deg on the campaign's bed 3, its 3 footprints (2026-12-24), under the pinned
+    # environment of benchmarks/campaign_tranches.sh (NUMBA_CPU_NAME=x86-64-v3 ... and its
+    # SINKENV_CACHE_DIR), so that the beds are the table's:
+    for x in 0 -30 30; do for slope in 5 10 15 20; do
+      NUMBA_NUM_THREADS=1 sinkenv bench --entry fast --slopes $slope --time-compression 5 \
+        --seeds 3 --footprints-mm=$x --json benchmarks/results/fast_to_66/${slope}_fast_tc5_s3_x${x}.json
+    done; done
     python benchmarks/fast_to_66.py
 
 The fast entry's rise is the study's cubic STEP, ending with zero slope at its peak. The
