@@ -10,7 +10,7 @@ the campaign's fast rows (read at 66 N on a rise to 99 N), paired by footprint.
     # environment of benchmarks/campaign_tranches.sh (NUMBA_CPU_NAME=x86-64-v3 ... and its
     # SINKENV_CACHE_DIR), so that the beds are the table's:
     for x in 0 -30 30; do for slope in 5 10 15 20; do
-      NUMBA_NUM_THREADS=1 sinkenv bench --entry fast --slopes $slope --time-compression 5 \
+      NUMBA_NUM_THREADS=1 sinkenv bench --entry fast --slopes $slope --time-compression 5 \\
         --seeds 3 --footprints-mm=$x --json benchmarks/results/fast_to_66/${slope}_fast_tc5_s3_x${x}.json
     done; done
     python benchmarks/fast_to_66.py
