@@ -1,4 +1,5 @@
-"""One-parameter calibration by bracketed regula falsi (shared by the repose and bench fits)."""
+"""One-parameter calibration by bracketed regula falsi (shared by the repose and bench fits),
+and a geometric search for the bracket where only a guess of the root is known."""
 
 from __future__ import annotations
 
@@ -7,6 +8,37 @@ from collections.abc import Callable
 
 class NotBracketed(RuntimeError):
     """The search interval does not contain the root."""
+
+
+def expand_bracket(f: Callable[[float], float], lo: float, hi: float,
+                   evals: list[tuple[float, float]], factor: float = 2.0, max_steps: int = 4,
+                   what: str = "target") -> tuple[float, float]:
+    """A bracket ``[lo, hi]`` (``0 < lo < hi``) of the root of an increasing ``f``, grown from a
+    guess: while ``f(hi) < 0`` the bracket moves up (``lo, hi = hi, factor * hi``), while
+    ``f(lo) > 0`` down, at most ``max_steps`` moves. Every ``(x, f(x))`` goes to ``evals``, for
+    :func:`regula_falsi` to reuse. Raises :class:`NotBracketed`, naming ``what``, the bracket
+    reached and its residuals, if the root is still outside."""
+    if not 0.0 < lo < hi:
+        raise ValueError(f"expand_bracket needs 0 < lo < hi, got [{lo}, {hi}]")
+    known = dict(evals)
+
+    def g(x: float) -> float:
+        if x not in known:
+            known[x] = f(x)
+            evals.append((x, known[x]))
+        return known[x]
+
+    for _ in range(max_steps):
+        if g(hi) < 0:
+            lo, hi = hi, factor * hi
+        elif g(lo) > 0:
+            lo, hi = lo / factor, lo
+        else:
+            return lo, hi
+    if g(lo) > 0 or g(hi) < 0:
+        raise NotBracketed(f"{what} not bracketed by [{lo}, {hi}] after {max_steps} moves of x"
+                           f"{factor:g} (residuals {g(lo):.4g}, {g(hi):.4g})")
+    return lo, hi
 
 
 def regula_falsi(f: Callable[[float], float], lo: float, hi: float, tol: float,

@@ -41,3 +41,35 @@ def test_an_end_that_already_meets_the_tolerance_ends_the_search():
 
     x, r = regula_falsi(f, 0.0, 1.0, 0.01, 5)
     assert (x, calls) == (1.0, [0.0, 1.0]) and r == pytest.approx(0.005)
+
+
+def test_a_bracket_grows_from_a_guess_below_the_root_and_its_evaluations_are_reused():
+    from sinkenv.fitting import expand_bracket
+
+    calls = []
+
+    def f(x):
+        calls.append(x)
+        return math.log(x / 3.1)  # increasing, root at 3.1, above the guess's 2 x
+
+    evals = []
+    lo, hi = expand_bracket(f, 0.4, 1.6, evals)
+    assert (lo, hi) == (1.6, 3.2) and dict(evals)[lo] < 0 < dict(evals)[hi]
+    x, r = regula_falsi(f, lo, hi, 1e-4, 20 + len(evals), evals)
+    assert x == pytest.approx(3.1, rel=1e-3)
+    assert calls.count(1.6) == 1 and calls.count(3.2) == 1  # the ends not evaluated again
+
+
+def test_a_bracket_moves_down_as_well():
+    from sinkenv.fitting import expand_bracket
+
+    assert expand_bracket(lambda x: x - 0.3, 1.0, 2.0, []) == (0.25, 0.5)
+
+
+def test_a_root_out_of_reach_is_refused_by_name():
+    from sinkenv.fitting import NotBracketed, expand_bracket
+
+    with pytest.raises(NotBracketed, match="xi not bracketed.*after 4 moves"):
+        expand_bracket(lambda x: -1.0, 1.0, 2.0, [], what="xi")
+    with pytest.raises(ValueError, match="0 < lo < hi"):
+        expand_bracket(lambda x: x, 0.0, 1.0, [])

@@ -178,7 +178,7 @@ def calibrate_rft(bracket: tuple[float, float] = (0.3, 0.8), tol_mm: float = 0.0
     :func:`~sinkenv.terramechanics.rft_ground.soil_factor` (a prediction, computed where it is
     used, as for the Bekker backend)."""
     from sinkenv.bench.cases import BenchCase
-    from sinkenv.fitting import regula_falsi
+    from sinkenv.fitting import expand_bracket, regula_falsi
 
     if soil != "toyoura" and campaign is None:
         raise ValueError(f"soil {soil!r} has no bench point: its xi needs its campaign case")
@@ -193,10 +193,12 @@ def calibrate_rft(bracket: tuple[float, float] = (0.3, 0.8), tol_mm: float = 0.0
         print(f"  {soil} xi = {xi:.4f}: {z:.3f} mm")
         return target - z  # increasing in xi: a larger xi resists more
 
-    if soil != "toyoura":  # start from the prediction's neighbourhood
+    if soil != "toyoura":  # start from the prediction's neighbourhood, and move from there
         guess = rft_ground.soil_factor(soil) * float(np.mean(bracket))
-        bracket = (guess / 2.0, guess * 2.0)
-    xi, res = regula_falsi(residual, bracket[0], bracket[1], tol_mm, max_evals, evals, what="xi")
+        # (the regolith's DEM campaign sinks less than the prediction: its xi lies above 2 x it)
+        bracket = expand_bracket(residual, guess / 2.0, guess * 2.0, evals, what="xi")
+    xi, res = regula_falsi(residual, bracket[0], bracket[1], tol_mm, max_evals + len(evals),
+                           evals, what="xi")
     out = {"xi": float(xi), "sinkage_mm": float(target - res), "target_mm": target,
            "evaluations": [{"xi": x, "sinkage_mm": target - r} for x, r in evals],
            "target": "bench" if campaign is None else "campaign",
