@@ -17,9 +17,23 @@ REST_SPEED = 1e-4
 
 
 RISES_ON_A_STEEP_FLOOR = pytest.mark.xfail(strict=True, reason=(
-    "known, open: the palm welded level on the rigid 35-deg floor rises by up to 19 mm in the "
-    "first 0.1 s of the fast rise (sinkage curve not monotone), with or without a 1 s preload "
-    "hold; MuJoCo's soft contacts under folding fingers, not seen on sand or on the universal joint"))
+    "known, open: the palm welded level on the rigid 35-deg floor rises by up to 5.7 mm early in "
+    "the fast rise (sinkage curve not monotone; 66 N: 5.7 mm, 5.3 with a 1 s preload hold; 132 N: "
+    "2.9 / 2.3), MuJoCo's soft contacts under folding fingers, not seen on sand or on the universal "
+    "joint. Up to 19 mm until 2026-12-25, when the uphill fingertip started 9.8 mm inside the "
+    "floor (GripperBench._place)"))
+
+
+@pytest.mark.parametrize("slope", [0.0, 15.0, 25.0, 35.0, 45.0])
+def test_the_gripper_starts_its_clearance_above_the_ground_at_every_slope(slope):
+    """The slide moves along world z, the gap is along the slope's normal (until 2026-12-25
+    the uphill fingertip started 9.8 mm inside the 35-deg ground)."""
+    bench = GripperBench(slope_deg=slope, clearance=0.002)
+    m, d = bench.model, bench.data
+    floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    gap = min(mujoco.mj_geomDistance(m, d, int(g), floor, 1.0, np.zeros(6))
+              for g in bench.index.collision_geoms)
+    assert gap == pytest.approx(0.002, abs=1e-9)
 
 
 @pytest.mark.parametrize("wrist", ["universal", "rigid"])

@@ -164,14 +164,21 @@ class GripperBench:
 
     # -- set-up ---------------------------------------------------------------------------
     def _place(self, clearance: float) -> None:
-        """Lower the relaxed gripper until its lowest collision geom is ``clearance`` above the floor."""
+        """Lower the relaxed gripper until its lowest collision geom is ``clearance`` above the floor.
+
+        The gap is measured along the floor's normal, the slide moves along world z: on a
+        slope of theta a move dz changes every geom's gap by dz cos(theta), so the move is
+        the gap's error over cos(theta). (Until 2026-12-25 it was the error itself: the
+        uphill fingertip started 0.2 / 2.3 / 5.5 / 9.8 mm inside the ground at 20 / 25 /
+        30 / 35 deg.)"""
         m, d = self.model, self.data
         mujoco.mj_forward(m, d)
         floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
         fromto = np.zeros(6)
         gap = min(mujoco.mj_geomDistance(m, d, int(g), floor, 1.0, fromto)
                   for g in self.index.collision_geoms)
-        d.qpos[self.index.slide_qpos] -= gap - clearance
+        normal_z = float(d.geom_xmat[floor][8])  # the floor normal's world z: cos(theta)
+        d.qpos[self.index.slide_qpos] -= (gap - clearance) / normal_z
         mujoco.mj_forward(m, d)
 
     def law(self, **kw) -> LoadLaw:
