@@ -422,12 +422,15 @@ class DistilledSinkage:
 
     def check_domain(self, soil: str, gravities: Sequence[float], slope_range: tuple[float, float],
                      load_range: tuple[float, float], speed_range: tuple[float, float],
-                     names: dict[str, str] | None = None) -> None:
+                     names: dict[str, str] | None = None, warn_hold: bool = True) -> None:
         """Refuse, naming the parameter, a use whose every step may leave the campaign's domain:
         a soil or an entry speed it does not hold, a gravity outside its gravities, a slope
         range past its highest slope (where no failure was seen above it), a load range past
         its ``F*`` at some gravity. ``names`` maps ``soil``, ``gravity``, ``slope_range``,
-        ``load``, ``step_speed_range`` to the caller's parameter names (the env's)."""
+        ``load``, ``step_speed_range`` to the caller's parameter names (the env's).
+        ``warn_hold=False``: no warning that slopes between the last standing slope and the
+        failure take the standing slope's sinkage (a caller that documents that hold itself,
+        as the env does)."""
         n = {k: k for k in ("soil", "gravity", "slope_range", "load", "step_speed_range")}
         n.update(names or {})
         entries = sorted(e for s, e in self._gs if s == soil)
@@ -456,7 +459,7 @@ class DistilledSinkage:
                                      f"({entry} entry; no slope failure was seen in its "
                                      f"campaign), got {tuple(slope_range)}")
                 standing = sheet.campaign_slopes[-1]
-                if sheet.fail_from_deg is not None and slope_range[1] > standing + 1e-9:
+                if warn_hold and sheet.fail_from_deg is not None and slope_range[1] > standing + 1e-9:
                     warnings.warn(f"{n['slope_range']} {tuple(slope_range)} reaches past the "
                                   f"distilled model's last standing slope {standing:g} deg for "
                                   f"{soil} ({entry} entry; it fails from "

@@ -324,6 +324,15 @@ def test_out_of_fit_load_warns_once_at_construction():
         env.step(np.zeros(3, np.float32))
 
 
+#: the distilled backend and nominal model, on a soil its campaign holds
+DISTILLED = dict(backend="distilled", nominal="distilled", soil="toyoura")
+
+
+def test_a_load_past_the_distilled_campaign_is_refused_naming_the_robot():
+    with pytest.raises(ValueError, match=r"foot load \(robot_mass 50 kg.* outside the distilled"):
+        GripperSinkageEnv(robot_mass=50.0, **DISTILLED)  # 147 to 180 N per foot; campaign: to 99 N
+
+
 def test_slow_backends_construct_without_running_mujoco():
     for backend in ("rft", "dem"):
         env = GripperSinkageEnv(backend=backend, soil="toyoura")
@@ -394,6 +403,29 @@ def test_the_same_slope_holds_on_regolith():
     assert not info["failed"] and not term
 
 
+def _distilled_soils() -> list[str]:
+    from sinkenv.distilled import load_distilled
+
+    return sorted({s for s, _ in load_distilled()._gs})
+
+
+@pytest.mark.parametrize("soil", _distilled_soils())
+def test_distilled_slopes_fail_where_the_campaign_bed_kept_flowing(soil):
+    from sinkenv.distilled import load_distilled
+
+    fail = load_distilled().fail_from(soil, "slow", 9.81)  # midway past the last standing slope
+    assert fail is not None
+    kw = dict(DISTILLED, soil=soil, step_speed_range=(0.0, 0.0))
+    env = GripperSinkageEnv(slope_range=(fail - 0.5, fail - 0.5), **kw)
+    env.reset(seed=0)
+    _, _, term, _, info = env.step(env.action_for(0, env.oracle_sinkage_mm(0, 0.0), 0.0))
+    assert not info["failed"] and not term and np.isfinite(info["sinkage_mm"])
+    env = GripperSinkageEnv(slope_range=(fail, fail + 0.5), **kw)
+    env.reset(seed=0)
+    _, _, term, _, info = env.step(env.action_for(0, 10.0, 0.0))
+    assert info["failed"] and term and info["reward_failure"] == -10.0
+
+
 def test_an_error_beyond_the_gait_tolerance_terminates():
     env = GripperSinkageEnv(soil="toyoura", slope_range=(0, 0), gait_tolerance_mm=8.0)
     env.reset(seed=0)
@@ -443,6 +475,14 @@ def test_reset_options_set_the_episode_soil_and_gravity():
     assert (info["soil"], info["gravity"]) == ("regolith", 3.71)
     with pytest.raises(ValueError, match="soil"):
         env.reset(options={"soil": "clay"})
+
+
+def test_a_reset_into_a_gravity_the_distilled_campaign_lacks_is_refused_and_changes_nothing():
+    env = GripperSinkageEnv(**DISTILLED)
+    _, info = env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"options\['gravity'\] 3.71 m/s\^2 is outside the distilled"):
+        env.reset(options={"gravity": "mars"})
+    assert env.reset(seed=0)[1] == info  # the refused reset left the env as it was
 
 
 def test_the_soil_ratio_observation_tells_the_soils_apart():

@@ -375,19 +375,7 @@ class GripperSinkageEnv(gym.Env, EzPickle):
                 f"robot_mass {self.robot_mass:g} kg on legs_in_stance {self.legs_in_stance} puts "
                 f"{max(base) * (1 + j):.4g} N on the foot: it must be at most {LOAD_LIMIT_N:g} N")
 
-        if "distilled" in (backend, nominal):  # every step inside the campaign's domain, or refused
-            from sinkenv.distilled import load_distilled
-
-            # the backend's soils and the nominal one (Toyoura); model_sinkage_mm of a soil the
-            # campaign lacks is refused when it is asked, naming the soil
-            soils = set(SOIL_CHOICES if soil == "random" else (soil,)) if backend == "distilled" else set()
-            soils |= {"toyoura"} if nominal == "distilled" else set()
-            for s in sorted(soils):
-                load_distilled().check_domain(
-                    s, self._gravity_choices, self.slope_range,
-                    (min(base) * (1.0 - j), max(base) * (1.0 + j)), self.step_speed_range,
-                    names={"load": f"the foot load (robot_mass {self.robot_mass:g} kg, "
-                                   f"legs_in_stance {self.legs_in_stance}, load_jitter {j:g})"})
+        self._check_distilled_domain(self._gravity_choices, "gravity")
 
         # -- sinkage models (no MuJoCo here: bench backends run only when stepped) --------
         self._bekker = backend == "bekker"
@@ -443,6 +431,36 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         self._scene = None
         self._viewer = None
 
+    def _check_distilled_domain(self, gravities, gravity_name: str,
+                                soil: str | None = None) -> None:
+        """Refuse, naming the parameter, settings whose steps may leave the distilled campaign's
+        domain: its soils (the backend's; Toyoura for the nominal model), ``gravities``, the
+        slope range, the foot loads and the entry speeds. Checked once (construction, or a
+        reset that sets the gravity or the soil: ``soil``), so that no step needs to warn."""
+        if "distilled" not in (self.backend, self.nominal):
+            return
+        from sinkenv.distilled import load_distilled
+
+        # the backend's soils and the nominal one (Toyoura); model_sinkage_mm of a soil the
+        # campaign lacks is refused when it is asked, naming the soil
+        soil_name = "soil" if soil is None or soil == self.soil else "options['soil']"
+        soil = self.soil if soil is None else soil
+        soils = (set(SOIL_CHOICES if soil == "random" else (soil,))
+                 if self.backend == "distilled" else set())
+        soils |= {"toyoura"} if self.nominal == "distilled" else set()
+        j = self.load_jitter
+        for s in sorted(soils):
+            for g in gravities:
+                base = self.robot_mass * g / self.legs_in_stance
+                load = (base * (1.0 - j), base * (1.0 + j))
+                load_distilled().check_domain(
+                    s, (g,), self.slope_range, load, self.step_speed_range,
+                    warn_hold=False,  # the class docstring states the hold
+                    names={"gravity": gravity_name, "soil": soil_name,
+                           "load": f"the foot load (robot_mass {self.robot_mass:g} kg, "
+                                   f"legs_in_stance {self.legs_in_stance}, load_jitter "
+                                   f"{self.load_jitter:g})"})
+
     # -- episode --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -454,18 +472,23 @@ class GripperSinkageEnv(gym.Env, EzPickle):
         if "soil" in options:
             if options["soil"] not in SOIL_CHOICES:
                 raise ValueError(f"options['soil'] must be one of {SOIL_CHOICES}, got {options['soil']!r}")
-            self._soil = options["soil"]
+            soil = options["soil"]
         elif self.soil == "random":
-            self._soil = SOIL_CHOICES[int(rng.integers(len(SOIL_CHOICES)))]
+            soil = SOIL_CHOICES[int(rng.integers(len(SOIL_CHOICES)))]
         else:
-            self._soil = self.soil
+            soil = self.soil
         if "gravity" in options:
-            self._g = check_range("options['gravity']", gravity_value(options["gravity"]),
-                                  *GRAVITY_LIMIT, "m/s^2")
+            g = check_range("options['gravity']", gravity_value(options["gravity"]),
+                            *GRAVITY_LIMIT, "m/s^2")
         elif len(self._gravity_choices) > 1:
-            self._g = self._gravity_choices[int(rng.integers(len(self._gravity_choices)))]
+            g = self._gravity_choices[int(rng.integers(len(self._gravity_choices)))]
         else:
-            self._g = self._gravity_choices[0]
+            g = self._gravity_choices[0]
+        if g not in self._gravity_choices or self.soil not in ("random", soil):
+            # a reset into a gravity or soil the env was not made for: the same domain check
+            self._check_distilled_domain(
+                (g,), "options['gravity']" if "gravity" in options else "gravity", soil)
+        self._soil, self._g = soil, g
         self._model = self._bekker_models[self._soil] if self._bekker else None
         self._base_load = self.robot_mass * self._g / self.legs_in_stance
         if not (PRELOAD <= self._base_load * (1.0 - self.load_jitter)
