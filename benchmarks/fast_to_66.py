@@ -52,7 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=Path, default=RESULTS / "fast_to_66")
     ap.add_argument("--slow-runs", type=Path, default=RESULTS / "time_compression" / "fp")
-    ap.add_argument("--campaign", type=Path, default=RESULTS / "campaign_toyoura_earth.csv")
+    # the committed runs are of the DEM code before 2026-12-25 (the placement fix): their table
+    ap.add_argument("--campaign", type=Path,
+                    default=RESULTS / "campaign_x5_825c4ea" / "campaign_toyoura_earth.csv")
     a = ap.parse_args(argv)
     runs, slow_runs = read_footprints(a.runs), read_footprints(a.slow_runs)
     campaign = read_campaign(a.campaign, K)

@@ -2,7 +2,7 @@
 campaign's rows of the same bed, footprint, slope and entry, at 66 N.
 
     python benchmarks/variant_vs_campaign.py benchmarks/results/tool_friction/*.json
-        [--table benchmarks/results/campaign_toyoura_earth.csv] [--json PATH]
+        [--table benchmarks/results/campaign_x5_825c4ea/campaign_toyoura_earth.csv] [--json PATH]
 
 A variant pairs with a row only where the row's bed is the one the variant ran on: the same
 bed fingerprint (``packing_bulk``, the bed's packing to the last bit; recorded by variants
@@ -75,7 +75,9 @@ def _changes(v: dict) -> str:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("variants", nargs="+", type=Path)
-    ap.add_argument("--table", type=Path, default=Path("benchmarks/results/campaign_toyoura_earth.csv"))
+    # the committed variants ran on the DEM code before 2026-12-25 (the placement fix): its table
+    ap.add_argument("--table", type=Path,
+                    default=Path("benchmarks/results/campaign_x5_825c4ea/campaign_toyoura_earth.csv"))
     ap.add_argument("--json", type=Path, default=None)
     a = ap.parse_args(argv)
     variants = [json.loads(p.read_text()) for p in a.variants]

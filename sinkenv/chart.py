@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import time
+import warnings
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -155,6 +156,10 @@ def time_footstep(setting: ChartSetting, repeats: int = 1) -> float:
     return best
 
 
+class IncompleteCampaign(ValueError):
+    """A campaign table without a slow Toyoura case on Earth at every bench slope (yet)."""
+
+
 def campaign_point(rows: list[dict], label: str = "") -> dict:
     """The DEM at the defaults as the campaign ran it (``sinkenv sweep`` rows: beds x
     footprints, curves to 1.5 x the peak), read at the bench's 66 N on each bench slope's
@@ -170,8 +175,8 @@ def campaign_point(rows: list[dict], label: str = "") -> dict:
              if c["soil"] == "toyoura" and c["entry"] == "slow" and abs(c["gravity"] - 9.81) < 1e-9}
     missing = [a for a in sorted(ref) if a not in cases]
     if missing:
-        raise ValueError(f"the campaign holds no slow Toyoura case on Earth at {missing} deg: "
-                         "the chart needs every bench slope")
+        raise IncompleteCampaign(f"the campaign holds no slow Toyoura case on Earth at {missing} "
+                                 "deg: the chart needs every bench slope")
     runs = [{"slope_deg": a, "failed": True, "error": "every bed kept flowing"}
             if cases[a]["failed"] else
             {"slope_deg": a, "failed": False, "sinkage_mm": cases[a]["sinkage_mm"],
@@ -258,7 +263,10 @@ def run_chart(path: Path, settings: list[ChartSetting] | None = None,
 
         for t in tables:
             table, label = (t, "") if isinstance(t, (str, Path)) else t
-            points.append(campaign_point(read_results(Path(table)), label))
+            try:
+                points.append(campaign_point(read_results(Path(table)), label))
+            except IncompleteCampaign as exc:  # a campaign still running: its point later
+                warnings.warn(f"{table} is left off the chart: {exc}", stacklevel=2)
         try:
             points.append(distilled_point())
         except FileNotFoundError:  # no model fitted yet: the campaigns' points alone

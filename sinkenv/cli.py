@@ -551,6 +551,7 @@ def build_parser() -> argparse.ArgumentParser:
     ch.add_argument("--plot", type=Path, default=None)
     ch.add_argument("--campaign", nargs="+", metavar="CSV[=LABEL]",
                     default=["benchmarks/results/campaign_toyoura_earth.csv=x5",
+                             "benchmarks/results/campaign_x5_825c4ea/campaign_toyoura_earth.csv=x5 (old start)",
                              "benchmarks/results/campaign_x10/campaign_toyoura_earth.csv=x10"],
                     help="DEM campaign tables, each with a label (its load law's compression): "
                          "their points (the defaults' ensembles) and the distilled model's go "

@@ -154,3 +154,15 @@ def test_campaign_points_carry_their_label_and_the_default_chart_runs_no_dem(tmp
     p = campaign_point(rows, "x5")
     assert p["setting"] == "the campaign x5: 2 beds x 1 footprints, to 99 N"
     assert p["sinkage_mm"]["15"] == pytest.approx(19.5) and p["wall_s_per_step"] == 500.0
+    # a campaign still running (no 35-deg case yet) is left off the chart, with a warning
+    from sinkenv.campaign_table import write_results
+    from sinkenv.chart import IncompleteCampaign, run_chart
+
+    partial = [r for r in rows if r["slope_deg"] != "35.0"]
+    with pytest.raises(IncompleteCampaign, match=r"\[35\.0\] deg"):
+        campaign_point(partial)
+    table = tmp_path / "partial.csv"
+    write_results(table, partial)
+    with pytest.warns(UserWarning, match="partial.csv is left off the chart"):
+        out = run_chart(tmp_path / "chart.json", [], progress=False, campaign=[(table, "x5")])
+    assert not any(q["backend"] == "dem" for q in out["points"])

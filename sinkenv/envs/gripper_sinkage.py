@@ -660,6 +660,10 @@ class GripperSinkageEnv(gym.Env, EzPickle):
             if self._model.fails(slope):
                 return math.inf
             return 1e3 * self._model.sinkage(self._load, slope, self._g, s, check=False)
+        if self._lookup:  # the domain was checked when the env was made: no warning here
+            z, _, failed = self._distilled.sinkage(self._load, slope, self._g, s, self._soil,
+                                                   check=False)
+            return math.inf if failed else 1e3 * z
         fs = self._footstep(self._soil).footstep(self._load, slope, self._g, s)
         return math.inf if fs.failed else 1e3 * fs.sinkage_m
 
