@@ -254,6 +254,7 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
                "distilled": "tab:purple"}
     fig, ax = plt.subplots(figsize=(8.5, 5.0), constrained_layout=True)
     placed: list[tuple[float, float]] = []
+    notes = []
     for p in points:
         x = p["wall_s_per_step"]
         if x is None:
@@ -270,10 +271,17 @@ def plot_cost_error(points: list[dict], path, title: str = "") -> Path:
                      f"{p['cv_max_abs_percent']:.1f} % max)")
         # two lines: below, clear of a point a decade to the right at a similar height
         dy = -40 if "\n" in note else _label_offset(placed, x, y, 0.5, 6.0, 11)
-        ax.annotate(note, (x, y), textcoords="offset points", xytext=(7, dy), fontsize=8)
+        notes.append((note, x, y, dy))
     ax.set_xscale("log")
     lo, hi = ax.get_xlim()
     ax.set_xlim(lo, hi * 60)
+    fig.canvas.draw()  # the labels' extents: right of the point, or left where that overflows
+    box = ax.get_window_extent()
+    for note, x, y, dy in notes:
+        label = ax.annotate(note, (x, y), textcoords="offset points", xytext=(7, dy), fontsize=8)
+        if label.get_window_extent().x1 > box.x1:
+            label.set_position((-7, dy))
+            label.set_horizontalalignment("right")
     ax.set_xlabel("wall time of one footstep (5 N to 66 N, slow entry), s")
     ax.set_ylabel("mean |error| over the bench's 0/15/25/35 deg points, %")
     ax.axhline(13.5, color="k", lw=0.8, ls="--")
