@@ -308,6 +308,16 @@ class DistilledSinkage:
             v.sort()
         self._soils = sorted({s for s, _ in self._gs})
 
+    @property
+    def soils(self) -> list[str]:
+        """The soils the campaign holds, sorted (a footstep on another is refused)."""
+        return list(self._soils)
+
+    def gravities(self, soil: str, entry: str = "slow") -> list[float]:
+        """The campaign's gravities (m/s^2, ascending) for ``soil`` and ``entry``; empty where
+        the campaign has no such rows."""
+        return list(self._gs.get((soil, entry), []))
+
     # -- evaluation ---------------------------------------------------------------------------
     @staticmethod
     def _bounded(name: str, value: float, lo: float, hi: float, unit: str,

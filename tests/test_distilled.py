@@ -78,6 +78,13 @@ def test_it_answers_what_the_campaign_answers_at_its_own_slopes(model):
         assert u > 0
 
 
+def test_it_says_which_soils_and_gravities_the_campaign_holds(model):
+    assert model.soils == ["regolith", "toyoura"]
+    assert model.gravities("regolith", "fast") == [1.62, 3.71, 9.81]
+    assert model.gravities("toyoura") == [9.81]
+    assert model.gravities("sand") == []
+
+
 def test_a_gravity_between_the_campaigns_interpolates_in_log_g(model):
     g = math.sqrt(1.62 * 3.71)
     z = 1e3 * model.sinkage(peak_load(g), 12.0, g, 0.0, "regolith")[0]

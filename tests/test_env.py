@@ -406,7 +406,7 @@ def test_the_same_slope_holds_on_regolith():
 def _distilled_soils() -> list[str]:
     from sinkenv.distilled import load_distilled
 
-    return sorted({s for s, _ in load_distilled()._gs})
+    return load_distilled().soils
 
 
 @pytest.mark.parametrize("soil", _distilled_soils())
