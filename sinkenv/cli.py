@@ -85,9 +85,196 @@ def _cmd_bench(args: argparse.Namespace) -> int:
                        else 1e-3 * args.pivot_height_mm,
                        wrist_stiffness=args.wrist_stiffness, wrist=args.wrist)
              for s in args.slopes]
+    from sinkenv.validation import check_int
+
+    check_int("--workers", args.workers, 1, 1024)
+    store = FootstepStore(_footsteps_path(args.json), _bench_request(args)) if args.json else None
     runs = [({"slope_deg": c.slope_deg, "entry": c.entry, "soil": c.soil, "gravity": c.gravity},
-             lambda c=c: c.run(progress=not args.quiet)) for c in cases]
-    return _report_bench(args, runs, f"{args.backend} ground")
+             (lambda c=c: run_ensemble(c, args.workers, not args.quiet, store))
+             if args.backend == "dem" else (lambda c=c: c.run(progress=not args.quiet)))
+            for c in cases]
+    code = _report_bench(args, runs, f"{args.backend} ground")
+    if store is not None:
+        store.finish()
+    return code
+
+
+# -- a DEM case's footsteps: on worker processes, each kept as it finishes ------------------
+
+def _footsteps_path(json_path: Path | None) -> Path | None:
+    """Where ``sinkenv bench --json PATH`` keeps the finished footsteps of its unfinished
+    cases: ``PATH.footsteps.json`` (removed when the run completes)."""
+    return None if json_path is None else json_path.with_name(json_path.name + ".footsteps.json")
+
+
+def _footstep_key(case, seed: int, offset: float) -> str:
+    return f"{case.slope_deg:g}|{case.entry}|{case.soil}|{case.gravity}|{seed}|{offset!r}"
+
+
+class FootstepStore:
+    """The finished footsteps (one bed, one footprint) of ``sinkenv bench``'s unfinished DEM
+    cases, written atomically after each, so a stopped run loses at most the footsteps under
+    way, not the case. Kept for one request (options and code version, as the ``--json``
+    file); a store of another request is set aside, not read. Each result is stored exactly
+    (SI floats, repr-exact in JSON): a resumed case gives the bits an unbroken run gives."""
+
+    def __init__(self, path: Path | None, request: dict):
+        self.path, self.request = path, request
+        self.done: dict[str, dict] = {}
+        if path is not None and path.is_file():
+            try:
+                old = json.loads(path.read_text())
+            except (OSError, json.JSONDecodeError):
+                old = {}
+            if old.get("request") == request:
+                self.done = dict(old.get("footsteps", {}))
+
+    def get(self, key: str):
+        """The stored result of footstep ``key``: a BenchResult, a slope failure's message
+        (str), or None."""
+        d = self.done.get(key)
+        if d is None:
+            return None
+        return d["slope_failure"] if "slope_failure" in d else _result_from_record(d["result"])
+
+    def put(self, key: str, value) -> None:
+        self.done[key] = ({"slope_failure": value} if isinstance(value, str)
+                          else {"result": _result_record(value)})
+        self._write()
+
+    def _write(self) -> None:
+        from sinkenv.io import write_json_atomic
+
+        if self.path is not None:
+            write_json_atomic(self.path, {"request": self.request, "footsteps": self.done})
+
+    def finish(self) -> None:
+        """The run is complete (its cases are in the ``--json`` file): remove the store."""
+        if self.path is not None:
+            self.path.unlink(missing_ok=True)
+
+
+def _result_record(r) -> dict:
+    from dataclasses import asdict
+
+    return asdict(r)
+
+
+def _result_from_record(d: dict):
+    from sinkenv.bench.simulation import BenchResult, LoadCurve
+
+    return BenchResult(**{**d, "curve": LoadCurve(**d["curve"])})
+
+
+def _footstep(case, seed: int, offset: float):
+    """One footstep of a DEM case (a worker's task): its BenchResult, or the slope failure's
+    message where the bed failed."""
+    from sinkenv.errors import SlopeFailure
+
+    try:
+        return case.simulate(False, offset, seed)[1]
+    except SlopeFailure as exc:
+        return str(exc)
+
+
+def _one_thread() -> None:
+    """A worker process's numba: one thread (the workers are the parallelism)."""
+    import numba
+
+    numba.set_num_threads(1)
+
+
+def run_ensemble(case, workers: int = 1, progress: bool = False,
+                 store: FootstepStore | None = None):
+    """A DEM bench case's ensemble (every footprint on every bed seed), as
+    :meth:`BenchCase.run <sinkenv.bench.BenchCase.run>` gives it, its footsteps run on
+    ``workers`` processes of one numba thread each (1: here, on this process's threads) and
+    kept in ``store`` as they finish (those it holds are not run again).
+
+    Each footstep is deterministic on one CPU target at any thread count, so the result is
+    the same bits whatever ``workers``. The footsteps go out footprint by footprint across
+    the beds, so the first ``workers`` build different beds (a bed is built once, under its
+    cache lock). A bed whose slope failed is recorded in ``failed_beds``; if every bed
+    failed, :class:`~sinkenv.errors.SlopeFailure`."""
+    import concurrent.futures as cf
+    import multiprocessing
+
+    from sinkenv.bench.cases import ensemble_result
+    from sinkenv.errors import SlopeFailure
+    from sinkenv.progress import phase_bar
+
+    seeds, offsets = list(case.dem.seeds), list(case.dem.footprints)
+    parallel = workers > 1
+    # in parallel footprint by footprint across the beds (the first workers build different
+    # beds); here bed by bed, each bed's preparation on a bar of its own first
+    order = ([(s, x) for x in offsets for s in seeds] if parallel
+             else [(s, x) for s in seeds for x in offsets])
+    got = {}
+    for s, x in order:
+        v = store.get(_footstep_key(case, s, x)) if store is not None else None
+        if v is not None:
+            got[(s, x)] = v
+    todo = [t for t in order if t not in got]
+
+    def keep(t, v) -> None:
+        got[t] = v
+        if store is not None:
+            store.put(_footstep_key(case, *t), v)
+
+    def note(t, v) -> str:
+        s, x = t
+        if isinstance(v, str):
+            return f"bed {s}: slope failure"
+        prep = v.extras.get("prepare_s", 0.0)
+        return (f"bed {s}, x {1e3 * x:+.0f} mm: {1e3 * v.sinkage_m:.2f} mm"
+                + (f" (bed ready in {prep:.0f} s)" if prep > 5.0 else ""))
+
+    if progress and todo:
+        from sinkenv.bench.cases import ready_dem_kernels
+
+        with phase_bar(1, "DEM kernels", unit="phase") as kernels:
+            kernels.update(1, f"ready in {ready_dem_kernels():.0f} s (numba compiles them "
+                              "once per machine and caches them)")
+    with phase_bar(len(order), f"{case.slope_deg:g} deg, {case.entry} entry"
+                   + (f", {workers} workers" if parallel else ""), enabled=progress,
+                   unit="footprint") as bar:
+        if got:
+            bar.update(len(got), f"{len(got)} footprints kept from the last run")
+        if not parallel:
+            failed, prepared = {}, set()
+            for t in todo:
+                if t[0] in failed:  # the bed failed: its other footprints need no run
+                    got[t] = failed[t[0]]
+                    bar.update(1, note(t, got[t]))
+                    continue
+                if progress and t[0] not in prepared:
+                    case._prepare_bed(t[0])
+                    prepared.add(t[0])
+                keep(t, _footstep(case, *t))
+                if isinstance(got[t], str):
+                    failed[t[0]] = got[t]
+                bar.update(1, note(t, got[t]))
+        else:
+            ctx = multiprocessing.get_context("spawn")  # no fork of numba's OpenMP threads
+            with cf.ProcessPoolExecutor(min(workers, len(todo)), mp_context=ctx,
+                                        initializer=_one_thread) as pool:
+                futures = {pool.submit(_footstep, case, *t): t for t in todo}
+                for f in cf.as_completed(futures):
+                    t = futures[f]
+                    keep(t, f.result())
+                    bar.update(1, note(t, got[t]))
+    by_seed, failures = {}, {}
+    for s in seeds:
+        vals = [got[(s, x)] for x in offsets]
+        bad = [v for v in vals if isinstance(v, str)]
+        if bad:
+            failures[s] = bad[0]
+        else:
+            by_seed[s] = vals
+    if not by_seed:
+        raise SlopeFailure(f"every bed failed at {case.slope_deg:g} deg (seeds "
+                           f"{list(failures)}): {next(iter(failures.values()))}")
+    return ensemble_result(by_seed, offsets, failures)
 
 
 def _distilled_runs(args: argparse.Namespace) -> list:
@@ -112,7 +299,7 @@ def _distilled_runs(args: argparse.Namespace) -> list:
 
 
 #: ``sinkenv bench`` arguments that do not change a case's result (how it is reported)
-_NOT_IN_REQUEST = ("json", "plot", "quiet", "slopes", "func", "verbose", "command")
+_NOT_IN_REQUEST = ("json", "plot", "quiet", "slopes", "func", "verbose", "command", "workers")
 
 
 def _bench_request(args: argparse.Namespace) -> dict:
@@ -507,6 +694,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --wrist universal: N m/rad, a torsional spring on each wrist hinge "
                         "(default: the joint free)")
     b.add_argument("--json", type=Path, default=None)
+    b.add_argument("--workers", type=int, default=1,
+                   help="DEM: run the footsteps on N processes of one thread each (default 1: "
+                        "one process on numba's threads); the same bits either way")
     b.add_argument("--plot", type=Path, default=None)
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     b.set_defaults(func=_cmd_bench)
