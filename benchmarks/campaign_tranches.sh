@@ -45,10 +45,7 @@ fi
 # machine builds the same bed. Cost on a znver3 host: ~6 % (benchmarks/dem_scaling.py, 30 000
 # spheres, one thread: 4.95e6 against 5.25e6 particle-steps/s, beside the campaign).
 pinned() {
-    # NUMBA_CPU_FEATURES="": without it numba adds the host's features to the named CPU
-    NUMBA_CPU_NAME=x86-64-v3 NUMBA_CPU_FEATURES="" OPENBLAS_CORETYPE=Haswell \
-        NPY_DISABLE_CPU_FEATURES="X86_V4 AVX512_ICL AVX512_SPR" \
-        SINKENV_CACHE_DIR="${HOME}/.cache/sinkenv-x86-64-v3" "$@"
+    ( source benchmarks/pinned_env.sh && "$@" )  # a subshell: the pin ends with the command
 }
 # The Toyoura/Earth table's rows to 2026-12-22 ran on the host code of znver4 machines; their
 # beds are extended only there, by a second pass on the host target (elsewhere it is skipped:
