@@ -227,7 +227,8 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
     """Run the cases not yet in ``path`` as Ray tasks; return all rows.
 
     ``stop_after`` stops (as an interruption would) once that many new cases have finished:
-    the tasks still running are cancelled and nothing unfinished is written."""
+    nothing unfinished is written (the tasks still running stop with a Ray the sweep
+    started, and run out, unread, on a cluster of the caller's)."""
     ray = _ray()
     from tqdm import tqdm
 
@@ -279,8 +280,11 @@ def sweep(cases: list[SweepCase], path: Path, address: str | None = None,
                 if stop_after is not None and finished >= stop_after:
                     break
     finally:
-        for ref in pending:
-            ray.cancel(ref, force=True)
+        # The cases not yet finished are not written. On a Ray the sweep started they stop
+        # with it; on a cluster of the caller's they run out (their results dropped): Ray's
+        # cancel races a task's reply (2.61: a force-kill can abort the driver on a check
+        # failure, seen once in the suite on 2026-12-25; a plain cancel can interrupt the
+        # worker's next task instead)
         if started_here:
             ray.shutdown()
     _say_diverted(diverted, path)
