@@ -259,10 +259,14 @@ def run_ensemble(case, workers: int = 1, progress: bool = False,
             with cf.ProcessPoolExecutor(min(workers, len(todo)), mp_context=ctx,
                                         initializer=_one_thread) as pool:
                 futures = {pool.submit(_footstep, case, *t): t for t in todo}
-                for f in cf.as_completed(futures):
-                    t = futures[f]
-                    keep(t, f.result())
-                    bar.update(1, note(t, got[t]))
+                try:
+                    for f in cf.as_completed(futures):
+                        t = futures[f]
+                        keep(t, f.result())
+                        bar.update(1, note(t, got[t]))
+                except BaseException:  # a footstep failed (a blow-up): run no more of them
+                    pool.shutdown(wait=False, cancel_futures=True)
+                    raise
     by_seed, failures = {}, {}
     for s in seeds:
         vals = [got[(s, x)] for x in offsets]

@@ -110,3 +110,23 @@ def test_a_failed_bed_is_recorded_and_every_bed_failing_is_a_slope_failure():
 def test_bench_refuses_a_bad_worker_count_naming_it(capsys):
     assert main(["bench", "--workers", "0", "--quiet"]) == 2
     assert "--workers" in capsys.readouterr().err
+
+
+@dataclass
+class BlowingUp(FakeCase):
+    def simulate(self, progress=False, offset=0.0, seed=None):
+        from sinkenv.errors import SimulationError
+
+        if seed == 0:
+            raise SimulationError("a grain at 3 m/s")
+        return super().simulate(progress, offset, seed)
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_footstep_that_blows_up_stops_the_case_and_says_why(workers, tmp_path):
+    from sinkenv.errors import SimulationError
+
+    store = FootstepStore(tmp_path / "f.json", {"options": {}})
+    with pytest.raises(SimulationError, match="3 m/s"):
+        run_ensemble(BlowingUp(dem=Settings(seeds=(1, 0, 2))), workers=workers, store=store)
+    assert all("|0|" not in k for k in store.done)  # the failed footstep is not kept as done
