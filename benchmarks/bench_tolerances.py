@@ -161,8 +161,7 @@ def plot(slow_path: Path, path: Path) -> Path:
                "sinkage_mm": 1e3 * bekker.sinkage(66.0, s, check=False)} for s in slopes]
     cases += cheap_models(slopes)
     return plot_sinkage_vs_slope(cases, path, failed_slopes=failed,
-                                 title="Slow entry, Toyoura, 66 N: the bench, the DEM (sinkenv "
-                                       "bench defaults), the cheap models")
+                                 title="Slow entry, 66 N: bench, DEM (sinkenv bench), cheap models")
 
 
 def main(argv: list[str] | None = None) -> int:
