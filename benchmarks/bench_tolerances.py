@@ -26,8 +26,8 @@ import json
 import sys
 from pathlib import Path
 
+from sinkenv.campaign_table import paired_difference
 from sinkenv.reference import bench_sinkage
-from sinkenv.stats import mean_ci
 
 MEAN_TOLERANCE = 0.10   # the mean within 10 % of the bench
 CI_TOLERANCE = 0.15     # the CI inside +-15 % of the bench
@@ -56,22 +56,17 @@ def slow_verdict(case: dict, bench_mm: float) -> dict:
 
 
 def paired_fast_slow(slow: dict, fast: dict) -> dict | None:
-    """Fast against slow on the same beds and footprints: per bed the mean of its footprints'
-    fast / slow - 1, then the mean over beds and its 95 % CI over beds (fractions)."""
-    by = {}
-    for entry, case in (("slow", slow), ("fast", fast)):
-        for s in case.get("samples", []):
-            by.setdefault((s["seed"], s["offset_mm"]), {})[entry] = s["sinkage_mm"]
-    beds: dict[int, list[float]] = {}
-    for (seed, _), v in sorted(by.items()):
-        if "slow" in v and "fast" in v:
-            beds.setdefault(seed, []).append(v["fast"] / v["slow"] - 1.0)
-    if not beds:
+    """Fast against slow on the same beds and footprints, the campaign's own statistic
+    (:func:`sinkenv.campaign_table.paired_difference`: per bed the mean of its footprints'
+    fast / slow - 1, then the mean over beds and its 95 % CI over beds), as fractions."""
+    def by_footprint(case: dict) -> dict:
+        return {(s["seed"], s["offset_mm"]): s["sinkage_mm"] for s in case.get("samples", [])}
+
+    d = paired_difference(by_footprint(slow), by_footprint(fast))
+    if d is None:
         return None
-    means = [sum(v) / len(v) for v in beds.values()]
-    m, ci = mean_ci(means) if len(means) > 1 else (means[0], float("nan"))
-    return {"diff": m, "ci": ci, "n_beds": len(means), "slow_mm": slow["sinkage_mm"],
-            "fast_mm": fast["sinkage_mm"]}
+    return {"diff": d["diff_percent"] / 100.0, "ci": d["diff_ci_percent"] / 100.0,
+            "n_beds": d["n_beds"], "slow_mm": d["slow_mm"], "fast_mm": d["fast_mm"]}
 
 
 def fast_verdict(slope: float, pair: dict) -> bool | None:
